@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(sam VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(SAM_WITH_TORCH "Build the stages that need LibTorch (nn, nodes, edges, train, nav)" ON)
+option(SAM_BUILD_TESTS "Build the tests" ON)
+
+add_compile_options(-Wall -Wextra)
+
+# Where tests and benchmarks find data: never the working directory.
+set(SAM_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+get_filename_component(SAM_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
+set(SAM_REFERENCE_DIR ${SAM_SHARED_DIR}/data/reference CACHE PATH "Reference maps (read-only, optional)")
+
+find_package(Boost REQUIRED COMPONENTS graph)
+find_package(nlohmann_json REQUIRED)
+find_package(EXPAT REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(tools)
+
+if(SAM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

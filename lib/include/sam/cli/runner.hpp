@@ -1,0 +1,44 @@
+// The one place where the sam tools turn errors into exit codes and messages.
+//
+// Exit codes (every tool, documented in docs/tools.md):
+//   0  success
+//   1  runtime or data error (missing file, malformed input, invalid SAM, ...)
+//   2  usage error (bad options)
+//   3  sam-eval only: a --min-precision / --min-recall threshold was missed
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace sam::cli {
+
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_error = 1;
+inline constexpr int exit_usage = 2;
+inline constexpr int exit_threshold = 3;
+
+// Options every tool has.
+struct CommonOptions {
+    int verbosity = 0;  // -v repeats
+    bool quiet = false;
+};
+
+// Version string of the toolchain.
+const char* version();
+
+// Adds --version, -v/--verbose and -q/--quiet to app.
+void add_common_options(CLI::App& app, CommonOptions& options);
+
+// Parses argv, then runs body (which returns the exit code). Maps CLI11 parse errors to 2
+// (help to 0), sam::UsageError to 2, sam::Error and other std::exceptions to 1, printing
+// "<tool>: error: <message>" to stderr. Never lets an exception escape.
+int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+// Log to stderr: level 0 = normal (suppressed by --quiet), 1 = -v, 2 = -vv.
+void log(int level, const std::string& message);
+void set_log_options(const CommonOptions& options, std::string tool);
+bool stderr_is_tty();
+
+}  // namespace sam::cli

@@ -1,0 +1,17 @@
+// Geometry helpers on SAM nodes, in image coordinates (x right, y down).
+#pragma once
+
+#include "sam/graph/sam.hpp"
+
+namespace sam {
+
+// Signed turn angle in degrees, in (-180, 180], of the path a -> b -> c as seen in the
+// upright image: positive = counter-clockwise = a left turn.
+double turn_angle_deg(double ax, double ay, double bx, double by, double cx, double cy);
+
+// The behaviour of the DECISION set the geometry of an edge src -> dst implies, given the
+// direction the robot travels in at src (dir_x, dir_y): -1 if the set is not DECISION-like.
+// Turns of more than threshold_deg left/right count as turns.
+int behaviour_from_turn(const BehaviourSet& set, double turn_deg, double threshold_deg = 30.0);
+
+}  // namespace sam

@@ -1,0 +1,72 @@
+#include "sam/cli/runner.hpp"
+
+#include <iostream>
+#include <new>
+
+#include <unistd.h>
+
+#include "sam/error.hpp"
+
+namespace sam::cli {
+
+namespace {
+CommonOptions g_options;
+std::string g_tool = "sam";
+}  // namespace
+
+const char* version() { return "0.1.0"; }
+
+void add_common_options(CLI::App& app, CommonOptions& options) {
+    app.set_version_flag("--version", std::string(app.get_name()) + " " + version());
+    app.add_flag("-v,--verbose", options.verbosity, "More log output on stderr (repeat for more)");
+    app.add_flag("-q,--quiet", options.quiet, "Only errors on stderr");
+}
+
+void set_log_options(const CommonOptions& options, std::string tool) {
+    g_options = options;
+    g_tool = std::move(tool);
+}
+
+bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+void log(int level, const std::string& message) {
+    if (g_options.quiet || level > g_options.verbosity) return;
+    std::cerr << g_tool << ": " << message << '\n';
+}
+
+int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+    const std::string tool = app.get_name();
+    try {
+        try {
+            app.parse(argc, argv);
+        } catch (const CLI::CallForHelp& e) {
+            return app.exit(e);
+        } catch (const CLI::CallForAllHelp& e) {
+            return app.exit(e);
+        } catch (const CLI::CallForVersion& e) {
+            return app.exit(e);
+        } catch (const CLI::ParseError& e) {
+            std::cerr << tool << ": usage error: " << e.what() << "\n"
+                      << "Run '" << tool << " --help' for usage.\n";
+            return exit_usage;
+        }
+        return body();
+    } catch (const UsageError& e) {
+        std::cerr << tool << ": usage error: " << e.what() << "\n";
+        return exit_usage;
+    } catch (const CLI::ParseError& e) {
+        std::cerr << tool << ": usage error: " << e.what() << "\n";
+        return exit_usage;
+    } catch (const std::bad_alloc&) {
+        std::cerr << tool << ": error: out of memory\n";
+        return exit_error;
+    } catch (const std::exception& e) {
+        std::cerr << tool << ": error: " << e.what() << "\n";
+        return exit_error;
+    } catch (...) {
+        std::cerr << tool << ": error: unknown failure\n";
+        return exit_error;
+    }
+}
+
+}  // namespace sam::cli

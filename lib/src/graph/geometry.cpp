@@ -1,0 +1,29 @@
+#include "sam/graph/geometry.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace sam {
+
+double turn_angle_deg(double ax, double ay, double bx, double by, double cx, double cy) {
+    // Flip y so that the angle is measured in the upright view (y up): CCW positive.
+    const double ux = bx - ax, uy = -(by - ay);
+    const double vx = cx - bx, vy = -(cy - by);
+    const double cross = ux * vy - uy * vx;
+    const double dot = ux * vx + uy * vy;
+    double deg = std::atan2(cross, dot) * 180.0 / std::numbers::pi;
+    if (deg <= -180.0) deg += 360.0;
+    return deg;
+}
+
+int behaviour_from_turn(const BehaviourSet& set, double turn_deg, double threshold_deg) {
+    const int left = set.index_of("turn-left");
+    const int fwd = set.index_of("go-forward");
+    const int right = set.index_of("turn-right");
+    if (left < 0 || fwd < 0 || right < 0) return -1;
+    if (turn_deg > threshold_deg) return left;
+    if (turn_deg < -threshold_deg) return right;
+    return fwd;
+}
+
+}  // namespace sam

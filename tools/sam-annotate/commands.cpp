@@ -1,0 +1,22 @@
+#include "command.hpp"
+
+namespace sam::annotate {
+
+std::unique_ptr<Command> make_import_command();
+std::unique_ptr<Command> make_export_command();
+std::unique_ptr<Command> make_validate_command();
+
+void OutputOptions::add(CLI::App& app, const char* what) {
+    app.add_option("-o,--output", output, std::string(what) + " ('-' = stdout)")->capture_default_str();
+    app.add_flag("--overwrite", overwrite, "Replace an existing output file");
+}
+
+std::vector<std::unique_ptr<Command>> all_commands() {
+    std::vector<std::unique_ptr<Command>> out;
+    out.push_back(make_import_command());
+    out.push_back(make_export_command());
+    out.push_back(make_validate_command());
+    return out;
+}
+
+}  // namespace sam::annotate
