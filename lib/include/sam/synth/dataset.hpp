@@ -1,0 +1,59 @@
+// Datasets of synthetic maps: world + rendering + ground truth + geometry, by seed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sam/synth/render.hpp"
+#include "sam/synth/world.hpp"
+
+namespace sam::synth {
+
+// One map. The world depends only on (seed, indoor/outdoor), so floor-plan and sketch of the
+// same seed show the same building; the rendering's randomness is seeded separately.
+struct GeneratedMap {
+    MapType type = MapType::sketch;
+    std::uint64_t seed = 0;
+    World world;
+    Rendering rendering;
+};
+
+// Generates one map; the SAM carries image name, size, map type, CRS, (for un-warped
+// renderings) the geotransform pixel -> world metres, and provenance.
+GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions& options = {},
+                          const std::string& image_name = {});
+
+struct DatasetOptions {
+    MapType type = MapType::sketch;
+    std::uint64_t seed = 0;   // first seed; maps use seed, seed+1, ... seed+count-1
+    int count = 1;
+    std::string out_dir;
+    bool overwrite = false;   // replace existing files
+    bool masks = false;       // also write the free-space mask PNG per map
+    RenderOptions render;
+};
+
+struct DatasetEntry {
+    std::string image, graphml, geometry, mask;  // file names relative to out_dir
+    std::uint64_t seed = 0;
+    MapType type = MapType::sketch;
+    int width = 0, height = 0;
+    std::size_t nodes = 0, edges = 0;
+};
+
+// File stem of a map: "<type>_<seed, 6+ digits>".
+std::string map_stem(MapType type, std::uint64_t seed);
+
+// Writes every map (PNG, GraphML, GeoJSON [, mask PNG]) and DIR/manifest.csv (columns:
+// image,graphml,geometry,mask,seed,type,width,height,nodes,edges). Creates out_dir. Each file
+// is written atomically; an existing file is an IoError unless overwrite. progress(i) is
+// called after map i (may be empty).
+std::vector<DatasetEntry> write_dataset(const DatasetOptions& options,
+                                        const std::function<void(int)>& progress = {});
+
+// The manifest text for entries.
+std::string manifest_csv(const std::vector<DatasetEntry>& entries);
+
+}  // namespace sam::synth

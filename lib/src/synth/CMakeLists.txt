@@ -1,0 +1,7 @@
+find_package(Eigen3 REQUIRED NO_MODULE)
+add_library(sam_synth world.cpp transform.cpp ground_truth.cpp raster.cpp draw_util.cpp render.cpp satellite.cpp
+            geojson.cpp dataset.cpp)
+target_include_directories(sam_synth PUBLIC ${SAM_INCLUDE_DIR})
+target_link_libraries(sam_synth PUBLIC sam_graph sam_io Eigen3::Eigen ${OpenCV_LIBS}
+                      PRIVATE sam_cli nlohmann_json::nlohmann_json)
+target_include_directories(sam_synth SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

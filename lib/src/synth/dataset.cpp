@@ -1,0 +1,102 @@
+#include "sam/synth/dataset.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "sam/cli/runner.hpp"
+#include "sam/error.hpp"
+#include "sam/graph/validate.hpp"
+#include "sam/io/file.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
+#include "sam/synth/geojson.hpp"
+
+namespace sam::synth {
+
+std::string map_stem(MapType type, std::uint64_t seed) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s_%06llu", to_string(type), static_cast<unsigned long long>(seed));
+    return buf;
+}
+
+GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions& options, const std::string& image_name) {
+    GeneratedMap m;
+    m.type = type;
+    m.seed = seed;
+    m.world = type == MapType::satellite ? generate_outdoor(seed) : generate_indoor(seed);
+    m.rendering = render(type, m.world, seed, options);
+    auto& p = m.rendering.gt.sam.props();
+    p.image = image_name.empty() ? map_stem(type, seed) + ".png" : image_name;
+    p.crs = local_crs_wkt();
+    const Transform& T = m.rendering.transform;
+    if (!T.warped()) {
+        // Pixel -> world is affine: invert the world -> pixel map sampled at three points.
+        const Vec2 o = T.to_pixel({0, 0}), ex = T.to_pixel({1, 0}) - o, ey = T.to_pixel({0, 1}) - o;
+        Eigen::Matrix2d A;
+        A << ex.x(), ey.x(), ex.y(), ey.y();
+        const Eigen::Matrix2d inv = A.inverse();
+        const Eigen::Vector2d w0 = -inv * o;
+        p.geotransform = std::array<double, 6>{w0.x(), inv(0, 0), inv(0, 1), w0.y(), inv(1, 0), inv(1, 1)};
+    }
+    p.provenance.tool = "sam-synth";
+    p.provenance.version = sam::cli::version();
+    p.provenance.parameters = std::string("{\"type\":\"") + to_string(type) + "\",\"seed\":" + std::to_string(seed) +
+                              ",\"long_side\":" + std::to_string(options.long_side) + ",\"world\":\"" + m.world.style + "\"}";
+    return m;
+}
+
+std::string manifest_csv(const std::vector<DatasetEntry>& entries) {
+    std::ostringstream out;
+    out << "image,graphml,geometry,mask,seed,type,width,height,nodes,edges\n";
+    for (const auto& e : entries)
+        out << e.image << ',' << e.graphml << ',' << e.geometry << ',' << e.mask << ',' << e.seed << ',' << to_string(e.type) << ','
+            << e.width << ',' << e.height << ',' << e.nodes << ',' << e.edges << '\n';
+    return out.str();
+}
+
+std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::function<void(int)>& progress) {
+    if (o.count < 1) throw UsageError("--count must be at least 1");
+    if (o.out_dir.empty()) throw UsageError("an output directory is required");
+    if (o.render.long_side < 200 || o.render.long_side > 8000) throw UsageError("--size must lie in [200, 8000] px");
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.out_dir))
+        throw IoError(o.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
+    const std::filesystem::path dir(o.out_dir);
+    // Refuse up front rather than after writing half a dataset.
+    if (!o.overwrite && std::filesystem::exists(dir / "manifest.csv"))
+        throw IoError((dir / "manifest.csv").string() + ": exists (use --overwrite)");
+    std::vector<DatasetEntry> entries;
+    for (int i = 0; i < o.count; ++i) {
+        const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(i);
+        const std::string stem = map_stem(o.type, seed);
+        DatasetEntry e;
+        e.image = stem + ".png";
+        e.graphml = stem + ".graphml";
+        e.geometry = stem + ".geojson";
+        if (o.masks) e.mask = stem + "_mask.png";
+        e.seed = seed;
+        e.type = o.type;
+        const GeneratedMap m = generate_map(o.type, seed, o.render, e.image);
+        const auto& sam = m.rendering.gt.sam;
+        const auto report = validate(sam);
+        if (!report.valid()) throw Error(stem + ": generated SAM does not validate (generator bug):\n" + report.to_text());
+        io::write_image(m.rendering.image, (dir / e.image).string(), o.overwrite);
+        io::write_graphml(sam, (dir / e.graphml).string(), o.overwrite);
+        io::write_all((dir / e.geometry).string(), world_to_geojson(m.world, &m.rendering.gt), o.overwrite);
+        if (o.masks) io::write_image(m.rendering.free_mask, (dir / e.mask).string(), o.overwrite);
+        e.width = m.rendering.image.cols;
+        e.height = m.rendering.image.rows;
+        e.nodes = sam.num_nodes();
+        e.edges = sam.num_edges();
+        entries.push_back(e);
+        if (progress) progress(i);
+    }
+    io::write_all((dir / "manifest.csv").string(), manifest_csv(entries), o.overwrite);
+    return entries;
+}
+
+}  // namespace sam::synth

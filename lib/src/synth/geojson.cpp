@@ -1,0 +1,113 @@
+#include "sam/synth/geojson.hpp"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "raster.hpp"
+
+namespace sam::synth {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+double mm(double v) { return std::round(v * 1000.0) / 1000.0; }
+Json pt(const Vec2& p) { return Json::array({mm(p.x()), mm(p.y())}); }
+Json line(const std::vector<Vec2>& ps) {
+    Json a = Json::array();
+    for (const auto& p : ps) a.push_back(pt(p));
+    return a;
+}
+Json ring(const std::vector<Vec2>& ps) {
+    Json a = line(ps);
+    a.push_back(pt(ps.front()));
+    return a;
+}
+Json feature(const char* type, Json coords, Json props) {
+    Json f;
+    f["type"] = "Feature";
+    f["geometry"] = {{"type", type}, {"coordinates", std::move(coords)}};
+    f["properties"] = std::move(props);
+    return f;
+}
+
+const char* room_kind(RoomKind k) {
+    switch (k) {
+    case RoomKind::office: return "office";
+    case RoomKind::hall: return "hall";
+    case RoomKind::stairs: return "stairs";
+    case RoomKind::toilet: return "toilet";
+    case RoomKind::store: return "store";
+    }
+    return "office";
+}
+
+}  // namespace
+
+const char* local_crs_wkt() {
+    return "LOCAL_CS[\"sam-synth world\",LOCAL_DATUM[\"sam-synth\",0],UNIT[\"metre\",1],AXIS[\"X\",EAST],AXIS[\"Y\",NORTH]]";
+}
+
+std::string world_to_geojson(const World& w, const PlacedGroundTruth* placed) {
+    Json root;
+    root["type"] = "FeatureCollection";
+    root["sam_synth"] = {{"format", 1},
+                         {"kind", w.kind == WorldKind::indoor ? "indoor" : "outdoor"},
+                         {"style", w.style},
+                         {"seed", w.seed},
+                         {"units", "metre"},
+                         {"axes", "x east, y north"},
+                         {"crs_wkt", local_crs_wkt()},
+                         {"extent", {0.0, 0.0, mm(w.width), mm(w.height)}},
+                         {"wall_thickness", mm(w.wall)},
+                         {"node_k", mm(w.node_k)}};
+    Json fs = Json::array();
+    const auto deg = junction_degrees(w);
+    const char* lane = w.kind == WorldKind::indoor ? "corridor" : "road";
+    for (std::size_t j = 0; j < w.junctions.size(); ++j) {
+        const char* role = deg[j] >= 3 ? "junction" : deg[j] == 2 ? "corner" : w.junctions[j].exit ? "exit" : "dead-end";
+        fs.push_back(feature("Point", pt(w.junctions[j].p), {{"feature", "junction"}, {"id", j}, {"degree", deg[j]}, {"role", role}}));
+    }
+    for (std::size_t c = 0; c < w.corridors.size(); ++c) {
+        const auto& cc = w.corridors[c];
+        fs.push_back(feature("LineString", line(cc.line),
+                             {{"feature", lane}, {"id", c}, {"a", cc.a}, {"b", cc.b}, {"width", mm(cc.width)}, {"main", cc.main}}));
+        Json polys = Json::array();
+        for (const auto& piece : raster::corridor_pieces(w, static_cast<int>(c))) polys.push_back(Json::array({ring(piece)}));
+        fs.push_back(feature("MultiPolygon", polys, {{"feature", "free_space"}, {"source", lane}, {"id", c}}));
+    }
+    for (std::size_t r = 0; r < w.rooms.size(); ++r) {
+        const auto& room = w.rooms[r];
+        fs.push_back(feature("Polygon", Json::array({ring(room.poly)}),
+                             {{"feature", "room"}, {"id", r}, {"kind", room_kind(room.kind)}, {"label", room.label},
+                              {"door", room.door}, {"corridor", room.corridor}}));
+    }
+    for (std::size_t d = 0; d < w.doors.size(); ++d) {
+        const auto& door = w.doors[d];
+        const auto opening = raster::door_opening(w, door);
+        fs.push_back(feature("Polygon", Json::array({ring(opening)}),
+                             {{"feature", "door"}, {"id", d}, {"corridor", door.corridor}, {"s", mm(door.s)},
+                              {"side", door.side}, {"width", mm(door.width)}, {"room", door.room}, {"leaf", door.leaf}}));
+    }
+    for (std::size_t b = 0; b < w.buildings.size(); ++b) {
+        const auto& bd = w.buildings[b];
+        fs.push_back(feature("Polygon", Json::array({ring(bd.poly)}),
+                             {{"feature", "building"}, {"id", b}, {"height", mm(bd.height)}, {"occluder", bd.occluder}}));
+    }
+    for (std::size_t t = 0; t < w.trees.size(); ++t)
+        fs.push_back(feature("Point", pt(w.trees[t].p), {{"feature", "tree"}, {"id", t}, {"radius", mm(w.trees[t].radius)}}));
+    for (std::size_t k = 0; k < w.water.size(); ++k)
+        fs.push_back(feature("Polygon", Json::array({ring(w.water[k])}), {{"feature", "water"}, {"id", k}}));
+    if (placed) {
+        const auto& sam = placed->sam;
+        for (auto v : sam.nodes()) {
+            const auto& n = sam.node(v);
+            fs.push_back(feature("Point", pt(placed->world[v]), {{"feature", "sam_node"}, {"id", n.id}, {"kind", to_string(n.kind)}}));
+        }
+    }
+    root["features"] = std::move(fs);
+    return root.dump() + "\n";
+}
+
+}  // namespace sam::synth

@@ -1,0 +1,426 @@
+#include "sam/synth/render.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "draw_util.hpp"
+#include "geom.hpp"
+#include "raster.hpp"
+#include "sam/error.hpp"
+
+namespace sam::synth {
+
+namespace {
+constexpr double pi = std::numbers::pi;
+
+// Fits a transform and places the ground truth, weakening the warp until the clusters keep
+// their spacing (the last attempt has no warp at all).
+template <typename MakeWarp>
+std::pair<Transform, PlacedGroundTruth> fit_and_place(const World& w, const GroundTruth& gt, MakeWarp make_warp,
+                                                      double rotation, int long_side, int margin, int min_short,
+                                                      int& width, int& height) {
+    const auto pts = raster::extent_points(w);
+    for (int attempt = 0;; ++attempt) {
+        Warp warp = attempt < 6 ? make_warp(attempt) : Warp{};
+        Transform T = Transform::fit(pts, warp, rotation, long_side, margin, min_short, width, height);
+        try {
+            auto placed = place_ground_truth(gt, w, T);
+            return {T, std::move(placed)};
+        } catch (const Error&) {
+            if (attempt >= 6) throw;
+        }
+    }
+}
+
+void set_props(Rendering& r, MapType type) {
+    auto& p = r.gt.sam.props();
+    p.image_width = r.image.cols;
+    p.image_height = r.image.rows;
+    p.map_type = to_string(type);
+}
+
+// Room frame: centre, unit along-corridor axis u, unit away-from-corridor axis v, half sizes.
+struct RoomFrame {
+    Vec2 c, u, v;
+    double hu = 1, hv = 1;
+};
+
+RoomFrame room_frame(const World& w, const Room& room) {
+    RoomFrame f;
+    f.c = room.centre;
+    const Corridor& cc = w.corridors[static_cast<std::size_t>(room.corridor)];
+    // The tangent of the nearest point of the corridor.
+    double best = 1e300, bs = 0;
+    const double len = polyline_length(cc.line);
+    for (double s = 0; s <= len; s += 0.5) {
+        const double d = (polyline_point(cc.line, s) - room.centre).norm();
+        if (d < best) { best = d; bs = s; }
+    }
+    f.u = polyline_tangent(cc.line, bs);
+    f.v = geom::perp(f.u) * room.side;
+    f.hu = 0, f.hv = 0;
+    for (const auto& p : room.poly) {
+        f.hu = std::max(f.hu, std::abs((p - f.c).dot(f.u)));
+        f.hv = std::max(f.hv, std::abs((p - f.c).dot(f.v)));
+    }
+    return f;
+}
+
+std::vector<Vec2> local_rect(const RoomFrame& f, double u0, double v0, double u1, double v1) {
+    return {f.c + f.u * u0 + f.v * v0, f.c + f.u * u1 + f.v * v0, f.c + f.u * u1 + f.v * v1, f.c + f.u * u0 + f.v * v1};
+}
+
+}  // namespace
+
+const char* to_string(MapType type) {
+    switch (type) {
+    case MapType::floorplan: return "floorplan";
+    case MapType::sketch: return "sketch";
+    case MapType::satellite: return "satellite";
+    }
+    return "?";
+}
+
+MapType parse_map_type(const std::string& name) {
+    if (name == "floorplan") return MapType::floorplan;
+    if (name == "sketch") return MapType::sketch;
+    if (name == "satellite") return MapType::satellite;
+    throw UsageError("unknown map type '" + name + "' (expected floorplan, sketch or satellite)");
+}
+
+Rendering render(MapType type, const World& world, std::uint64_t seed, const RenderOptions& options) {
+    switch (type) {
+    case MapType::floorplan: return render_floorplan(world, seed, options);
+    case MapType::sketch: return render_sketch(world, seed, options);
+    case MapType::satellite: return render_satellite(world, seed, options);
+    }
+    throw Error("synth: unknown map type");
+}
+
+// ---------------------------------------------------------------------------------------
+// Hand-drawn sketch
+
+Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions& o) {
+    if (w.kind != WorldKind::indoor) throw Error("synth: sketches are rendered from indoor worlds");
+    Rng rng(Rng::mix(seed, 11));
+    const GroundTruth gt = derive_ground_truth(w);
+    double rot = 0;
+    if (w.height > w.width * 1.15 && rng.chance(0.75)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
+    if (rng.chance(0.3)) rot += rng.uniform(-0.45, 0.45);
+    const int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.86, 1.0)));
+    const int margin = rng.integer(15, 60);
+    double strength = rng.uniform(1.15, 1.6), shear = rng.uniform(0.1, 0.35);
+    Rng warp_rng(Rng::mix(seed, 12));
+    int W = 0, H = 0;
+    auto [T, placed] = fit_and_place(
+        w, gt,
+        [&](int attempt) {
+            const double f = std::pow(0.6, attempt);
+            return Warp::random(warp_rng, w.width, w.height, 1 + (strength - 1) * f, shear * f);
+        },
+        rot, long_side, margin, 380, W, H);
+    Rendering r;
+    r.type = MapType::sketch;
+    r.transform = T;
+    r.gt = std::move(placed);
+    const cv::Size size(W, H);
+    r.free_mask = raster::free_mask(w, T, size, {true, false});
+    const int paper = rng.integer(244, 255);
+    r.image = cv::Mat(size, CV_8UC3, cv::Scalar(paper, paper, paper));
+
+    draw::PenStyle pen;
+    pen.thickness = rng.uniform(2.3, 4.6);
+    pen.thickness_jitter = rng.uniform(0.3, 1.2);
+    pen.wobble = rng.uniform(0.4, 1.8);
+    const int ink = rng.integer(5, 55);
+    pen.colour = cv::Scalar(ink + rng.integer(0, 25), ink, ink);
+
+    // Blocked areas: holes enclosed by corridors, and rooms without a door.
+    cv::Mat free_dil;
+    cv::dilate(r.free_mask, free_dil, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+    std::vector<std::vector<cv::Point>> contours;
+    std::vector<cv::Vec4i> hier;
+    cv::findContours(r.free_mask.clone(), contours, hier, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+    const double hatch_p = rng.uniform(0.6, 1.0);
+    const double base_angle = rng.chance(0.7) ? rng.uniform(0.6, 1.1) : rng.uniform(-1.3, 1.3);
+    auto hatch_block = [&](const cv::Mat& block) {
+        cv::Mat m;
+        cv::bitwise_and(block, ~free_dil, m);
+        const cv::Rect roi = cv::boundingRect(m);
+        if (roi.area() < 20) return;
+        const double angle = base_angle + rng.uniform(-0.25, 0.25) + (rng.chance(0.15) ? pi / 2 : 0.0);
+        draw::PenStyle hp = pen;
+        hp.thickness = std::max(1.5, pen.thickness * rng.uniform(0.6, 0.9));
+        draw::hatch(r.image, m, roi, angle, rng.uniform(9.0, 22.0), hp, rng);
+    };
+    for (std::size_t i = 0; i < contours.size(); ++i) {
+        if (hier[i][3] < 0 || cv::contourArea(contours[i]) < 150 || !rng.chance(hatch_p)) continue;
+        cv::Mat block(size, CV_8UC1, cv::Scalar(0));
+        cv::drawContours(block, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED);
+        hatch_block(block);
+    }
+    std::vector<std::vector<Vec2>> extra_outlines;
+    for (const auto& room : w.rooms) {
+        if (room.door >= 0 || !rng.chance(0.55)) continue;
+        auto px = raster::to_pixels(room.poly, T, true);
+        cv::Mat block(size, CV_8UC1, cv::Scalar(0));
+        raster::fill(block, px, cv::Scalar(255));
+        hatch_block(block);
+        extra_outlines.push_back(px);
+    }
+    // Walls: the outline of free space, then the hatched rooms' outlines.
+    for (const auto& c : contours) {
+        std::vector<cv::Point> simple;
+        cv::approxPolyDP(c, simple, 1.2, true);
+        std::vector<Vec2> pts;
+        for (const auto& p : simple) pts.emplace_back(p.x + 0.5, p.y + 0.5);
+        draw::stroke(r.image, pts, true, pen, rng);
+    }
+    for (const auto& px : extra_outlines) draw::stroke(r.image, px, true, pen, rng);
+    // Open ends (exits) get squiggles instead of a closing wall; so do some doors.
+    const auto deg = junction_degrees(w);
+    const cv::Scalar paper_c(paper, paper, paper);
+    for (std::size_t c = 0; c < w.corridors.size(); ++c) {
+        const Corridor& cc = w.corridors[c];
+        for (int e = 0; e < 2; ++e) {
+            const int j = e == 0 ? cc.a : cc.b;
+            if (deg[static_cast<std::size_t>(j)] != 1 || !w.junctions[static_cast<std::size_t>(j)].exit) continue;
+            const double len = polyline_length(cc.line);
+            const double s = e == 0 ? 0.0 : len;
+            const Vec2 p = polyline_point(cc.line, s);
+            const Vec2 t = polyline_tangent(cc.line, s) * (e == 0 ? -1.0 : 1.0);  // outward
+            const Vec2 n = geom::perp(t);
+            const Vec2 a = T.to_pixel(p + n * (cc.width / 2)), b = T.to_pixel(p - n * (cc.width / 2));
+            const Vec2 out = T.direction(p, t).normalized();
+            raster::polyline(r.image, {a + out * 1.0, b + out * 1.0}, false, paper_c, static_cast<int>(pen.thickness + 4));
+            draw::squiggle(r.image, a, b, out, rng.uniform(4.0, 9.0), pen, rng);
+        }
+    }
+    for (const auto& d : w.doors) {
+        if (!d.leaf || !rng.chance(0.3)) continue;
+        const Corridor& cc = w.corridors[static_cast<std::size_t>(d.corridor)];
+        const Vec2 c = polyline_point(cc.line, d.s);
+        const Vec2 t = polyline_tangent(cc.line, d.s);
+        const Vec2 n = geom::perp(t) * d.side;
+        const Vec2 m = c + n * (cc.width / 2 + w.wall / 2);
+        const Vec2 a = T.to_pixel(m - t * (d.width / 2)), b = T.to_pixel(m + t * (d.width / 2));
+        draw::squiggle(r.image, a, b, T.direction(m, -n).normalized(), rng.uniform(2.0, 4.0), pen, rng);
+    }
+    // Phone-camera / app export: JPEG artefacts.
+    std::vector<unsigned char> buf;
+    cv::imencode(".jpg", r.image, buf, {cv::IMWRITE_JPEG_QUALITY, rng.integer(70, 92)});
+    r.image = cv::imdecode(buf, cv::IMREAD_COLOR);
+    set_props(r, MapType::sketch);
+    return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// CAD-like floor-plan
+
+Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptions& o) {
+    if (w.kind != WorldKind::indoor) throw Error("synth: floor-plans are rendered from indoor worlds");
+    Rng rng(Rng::mix(seed, 21));
+    const GroundTruth gt = derive_ground_truth(w);
+    double rot = 0;
+    if (w.height > w.width * 1.15 ? rng.chance(0.6) : rng.chance(0.1)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
+    const int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.75, 1.3)));
+    const int margin = rng.integer(45, 90);
+    int W = 0, H = 0;
+    auto [T, placed] = fit_and_place(w, gt, [](int) { return Warp{}; }, rot, long_side, margin, 420, W, H);
+    Rendering r;
+    r.type = MapType::floorplan;
+    r.transform = T;
+    r.gt = std::move(placed);
+    const cv::Size size(W, H);
+    r.free_mask = raster::free_mask(w, T, size, {true, true});
+    const double s = T.scale();
+    auto P = [&](const Vec2& p) { return T.to_pixel(p); };
+
+    // Styles: 0 = black filled walls, 1 = outlined walls (hatched or not), 2 = colour CAD.
+    const int style = rng.weighted({0.4, 0.3, 0.3});
+    const cv::Scalar bg = style == 2 ? cv::Scalar(255, 255, 255) : cv::Scalar(rng.integer(238, 255), rng.integer(240, 255), rng.integer(240, 255));
+    r.image = cv::Mat(size, CV_8UC3, bg);
+    const int dark = rng.integer(0, 70);
+    const cv::Scalar wall_c = style == 2 ? (rng.chance(0.5) ? cv::Scalar(60, 170, 60) : cv::Scalar(190, 120, 40)) : cv::Scalar(dark, dark, dark);
+    const cv::Scalar line_c = style == 2 ? cv::Scalar(180, 60, 200) : cv::Scalar(dark + 20, dark + 20, dark + 20);
+    const cv::Scalar text_c = style == 2 ? cv::Scalar(200, 200, 20) : cv::Scalar(dark, dark, dark);
+    const cv::Scalar door_c = style == 2 ? cv::Scalar(0, 160, 230) : line_c;
+    const int thin = std::max(1, static_cast<int>(std::lround(s * rng.uniform(0.03, 0.08))));
+
+    const int wall_px = std::max(2, static_cast<int>(std::lround(w.wall * s * rng.uniform(1.0, 2.0))));
+    cv::Mat wall;
+    cv::dilate(r.free_mask, wall, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * wall_px + 1, 2 * wall_px + 1)));
+    wall &= ~r.free_mask;
+    // Exits: open the end wall.
+    const auto deg = junction_degrees(w);
+    for (std::size_t c = 0; c < w.corridors.size(); ++c) {
+        const Corridor& cc = w.corridors[c];
+        for (int e = 0; e < 2; ++e) {
+            const int j = e == 0 ? cc.a : cc.b;
+            if (deg[static_cast<std::size_t>(j)] != 1 || !w.junctions[static_cast<std::size_t>(j)].exit) continue;
+            const double len = polyline_length(cc.line);
+            const Vec2 p = polyline_point(cc.line, e == 0 ? 0.0 : len);
+            const Vec2 t = polyline_tangent(cc.line, e == 0 ? 0.0 : len) * (e == 0 ? -1.0 : 1.0);
+            const Vec2 n = geom::perp(t);
+            const double hw = cc.width / 2 - 0.05;
+            raster::fill(wall, raster::to_pixels({p - n * hw - t * 0.1, p + n * hw - t * 0.1, p + n * hw + t * (w.wall * 3 + 0.5), p - n * hw + t * (w.wall * 3 + 0.5)}, T, true), cv::Scalar(0));
+            const Vec2 q = P(p + t * (w.wall * 3 + 1.2));
+            draw::centred_text(r.image, rng.chance(0.5) ? "EXIT" : "ENTRANCE", q, cc.width * s * 1.5, cv::FONT_HERSHEY_SIMPLEX, 0.25, 0.5, text_c, 1);
+        }
+    }
+    if (style == 0) {
+        r.image.setTo(wall_c, wall);
+    } else {
+        if (style == 1 && rng.chance(0.5)) {
+            cv::Mat hatch_img = r.image.clone();
+            draw::PenStyle hp{1.0, 0.0, 0.0, line_c};
+            draw::hatch(r.image, wall, cv::Rect(0, 0, W, H), pi / 4, std::max(3.0, wall_px * 1.2), hp, rng);
+        }
+        std::vector<std::vector<cv::Point>> wc;
+        cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+        cv::drawContours(r.image, wc, -1, wall_c, style == 2 ? 1 : thin, cv::LINE_AA);
+    }
+    // Doors: leaf and swing arc inside the room.
+    for (const auto& d : w.doors) {
+        const Corridor& cc = w.corridors[static_cast<std::size_t>(d.corridor)];
+        const Vec2 c = polyline_point(cc.line, d.s);
+        const Vec2 t = polyline_tangent(cc.line, d.s);
+        const Vec2 n = geom::perp(t) * d.side;
+        const double off = cc.width / 2 + w.wall;
+        if (!d.leaf) {
+            // Archway: thin lines marking the wall faces.
+            for (double f : {cc.width / 2, off}) {
+                const Vec2 a = P(c + n * f - t * (d.width / 2)), b = P(c + n * f + t * (d.width / 2));
+                raster::polyline(r.image, {a, b}, false, door_c, 1, cv::LINE_AA);
+            }
+            continue;
+        }
+        const double hs = rng.chance(0.5) ? 1.0 : -1.0;
+        const Vec2 hinge = c + n * off - t * (d.width / 2) * hs;
+        const Vec2 leaf = hinge + n * d.width * 0.95;
+        const Vec2 jamb = hinge + t * d.width * 0.95 * hs;
+        const Vec2 ph = P(hinge), pl = P(leaf), pj = P(jamb);
+        raster::polyline(r.image, {ph, pl}, false, door_c, std::max(1, thin), cv::LINE_AA);
+        double a1 = std::atan2(pl.y() - ph.y(), pl.x() - ph.x()) * 180 / pi;
+        double a2 = std::atan2(pj.y() - ph.y(), pj.x() - ph.x()) * 180 / pi;
+        if (a2 - a1 > 180) a2 -= 360;
+        if (a1 - a2 > 180) a1 -= 360;
+        const int rad = static_cast<int>(std::lround((pl - ph).norm()));
+        cv::ellipse(r.image, cv::Point(static_cast<int>(std::lround(ph.x())), static_cast<int>(std::lround(ph.y()))),
+                    cv::Size(rad, rad), 0, std::min(a1, a2), std::max(a1, a2), door_c, 1, cv::LINE_AA);
+    }
+    // Furniture and fittings, labels.
+    const int font = rng.weighted({0.5, 0.25, 0.25}) == 0 ? cv::FONT_HERSHEY_SIMPLEX : (rng.chance(0.5) ? cv::FONT_HERSHEY_PLAIN : cv::FONT_HERSHEY_DUPLEX);
+    const double furniture_p = rng.uniform(0.4, 0.9);
+    for (const auto& room : w.rooms) {
+        const RoomFrame f = room_frame(w, room);
+        auto draw_rect = [&](double u0, double v0, double u1, double v1) {
+            raster::polyline(r.image, raster::to_pixels(local_rect(f, u0, v0, u1, v1), T, true), true, line_c, 1, cv::LINE_AA);
+        };
+        auto draw_circle = [&](double u, double v, double rad) {
+            const Vec2 p = P(f.c + f.u * u + f.v * v);
+            cv::circle(r.image, cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))),
+                       std::max(1, static_cast<int>(std::lround(rad * s))), line_c, 1, cv::LINE_AA);
+        };
+        if (room.kind == RoomKind::stairs) {
+            for (double v = -f.hv + 0.3; v < f.hv - 0.3; v += 0.28) {
+                for (double side : {-1.0, 1.0}) {
+                    const double u0 = side < 0 ? -f.hu + 0.1 : 0.1, u1 = side < 0 ? -0.1 : f.hu - 0.1;
+                    const Vec2 a = P(f.c + f.u * u0 + f.v * v), b = P(f.c + f.u * u1 + f.v * v);
+                    raster::polyline(r.image, {a, b}, false, line_c, 1, cv::LINE_AA);
+                }
+            }
+            raster::polyline(r.image, {P(f.c - f.v * (f.hv - 0.3)), P(f.c + f.v * (f.hv - 0.3))}, false, line_c, 1, cv::LINE_AA);
+        } else if (rng.chance(furniture_p)) {
+            if (room.kind == RoomKind::office && f.hv > 1.4) {
+                for (double u = -f.hu + 0.2; u + 1.4 < f.hu - 0.1; u += 1.6) {
+                    draw_rect(u, f.hv - 0.1 - 0.7, u + 1.4, f.hv - 0.1);
+                    if (f.hv > 2.2) draw_circle(u + 0.7, f.hv - 1.1, 0.25);
+                }
+                if (f.hu > 2.0 && rng.chance(0.5)) draw_rect(f.hu - 0.6, -f.hv + 0.8, f.hu - 0.1, f.hv - 1.0);  // cabinet
+            } else if (room.kind == RoomKind::toilet) {
+                for (double u = -f.hu + 0.5; u + 0.4 < f.hu; u += 1.0) {
+                    const Vec2 p = P(f.c + f.u * u + f.v * (f.hv - 0.35));
+                    cv::ellipse(r.image, cv::Point(static_cast<int>(p.x()), static_cast<int>(p.y())),
+                                cv::Size(std::max(1, static_cast<int>(0.18 * s)), std::max(1, static_cast<int>(0.25 * s))),
+                                -T.rotation() * 180 / pi, 0, 360, line_c, 1, cv::LINE_AA);
+                    raster::polyline(r.image, {P(f.c + f.u * (u + 0.5) + f.v * f.hv), P(f.c + f.u * (u + 0.5) + f.v * (f.hv - 1.2))}, false, line_c, 1);
+                }
+            } else if (room.kind == RoomKind::hall) {
+                for (double u = -f.hu + 1.5; u < f.hu - 1.0; u += 2.6)
+                    for (double v = -f.hv + 1.5; v < f.hv - 1.0; v += 2.6) {
+                        if (std::hypot(u, v) < 1.8) continue;
+                        draw_circle(u, v, 0.55);
+                        for (int k = 0; k < 4; ++k) draw_circle(u + 0.85 * std::cos(k * pi / 2), v + 0.85 * std::sin(k * pi / 2), 0.18);
+                    }
+            } else if (room.kind == RoomKind::store) {
+                draw_rect(-f.hu + 0.1, -f.hv + 0.6, -f.hu + 0.6, f.hv - 0.1);
+                draw_rect(f.hu - 0.6, -f.hv + 0.6, f.hu - 0.1, f.hv - 0.1);
+            }
+        }
+        const double label_w = std::min(2 * f.hu, 2 * f.hv) * s * 0.7;
+        draw::centred_text(r.image, room.label, P(f.c - f.v * (f.hv * 0.35)), label_w, font, 0.25, 0.7, text_c, 1);
+        if (rng.chance(0.3)) {
+            char area[32];
+            std::snprintf(area, sizeof area, "%.1f m2", 4 * f.hu * f.hv);
+            draw::centred_text(r.image, area, P(f.c - f.v * (f.hv * 0.6)), label_w * 0.8, font, 0.2, 0.45, text_c, 1);
+        }
+    }
+    // Columns on some main corridors.
+    if (rng.chance(0.4)) {
+        for (const auto& cc : w.corridors) {
+            if (!cc.main) continue;
+            const double len = polyline_length(cc.line);
+            for (double sd = 4; sd < len - 4; sd += 6) {
+                const Vec2 p = polyline_point(cc.line, sd) + geom::perp(polyline_tangent(cc.line, sd)) * (cc.width / 2 - 0.25);
+                raster::fill(r.image, raster::to_pixels(geom::oriented_rect(p, polyline_tangent(cc.line, sd), 0.2, 0.2), T, true), wall_c);
+            }
+        }
+    }
+    // Title, scale bar, north arrow, overall dimension.
+    static const double bar_lengths[] = {1, 2, 5, 10, 20, 50};
+    double bar_m = 1;
+    for (double b : bar_lengths) if (b * s <= std::max(80.0, W * 0.18)) bar_m = b;
+    const int bx = rng.integer(15, 40), by = H - rng.integer(15, 30);
+    const int seg = static_cast<int>(std::lround(bar_m * s / 4));
+    for (int i = 0; i < 4; ++i) {
+        const cv::Rect rr(bx + i * seg, by - 6, seg, 6);
+        if (i % 2 == 0) cv::rectangle(r.image, rr, text_c, cv::FILLED);
+        else cv::rectangle(r.image, rr, text_c, 1);
+    }
+    cv::putText(r.image, "0", cv::Point(bx - 3, by - 9), font, 0.35, text_c, 1, cv::LINE_AA);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g m", bar_m);
+    cv::putText(r.image, buf, cv::Point(bx + 4 * seg - 6, by - 9), font, 0.35, text_c, 1, cv::LINE_AA);
+    {
+        static const char* titles[] = {"LEVEL %d", "FLOOR PLAN - L%d", "LEVEL %d PLAN", "%dF GENERAL ARRANGEMENT", "BLOCK B L%d"};
+        std::snprintf(buf, sizeof buf, titles[rng.integer(0, 4)], rng.integer(1, 12));
+        cv::putText(r.image, buf, cv::Point(rng.integer(12, 40), rng.integer(18, 30)), font, rng.uniform(0.45, 0.7), text_c, 1, cv::LINE_AA);
+        std::snprintf(buf, sizeof buf, "SCALE 1:%d", rng.chance(0.5) ? 100 : 200);
+        cv::putText(r.image, buf, cv::Point(bx + 4 * seg + 40, by), font, 0.35, text_c, 1, cv::LINE_AA);
+    }
+    if (rng.chance(0.7)) {
+        const Vec2 c(W - rng.integer(25, 45), rng.integer(28, 45));
+        const Vec2 up = T.direction({0, 0}, {0, 1}).normalized();
+        const Vec2 side = geom::perp(up);
+        raster::fill(r.image, {c + up * 14, c - up * 8 + side * 6, c - up * 3, c - up * 8 - side * 6}, text_c, cv::LINE_AA);
+        draw::centred_text(r.image, "N", c + up * 22, 10, font, 0.35, 0.45, text_c, 1);
+    }
+    if (rng.chance(0.6)) {
+        // Overall dimension line above the building.
+        const cv::Rect bb = cv::boundingRect(r.free_mask);
+        const int y = std::max(8, bb.y - rng.integer(12, 25));
+        cv::line(r.image, {bb.x, y}, {bb.x + bb.width, y}, line_c, 1, cv::LINE_AA);
+        for (int x : {bb.x, bb.x + bb.width}) cv::line(r.image, {x - 4, y + 4}, {x + 4, y - 4}, line_c, 1, cv::LINE_AA);
+        std::snprintf(buf, sizeof buf, "%.2f", bb.width / s);
+        draw::centred_text(r.image, buf, Vec2(bb.x + bb.width / 2.0, y - 7), 60, font, 0.3, 0.4, text_c, 1);
+    }
+    set_props(r, MapType::floorplan);
+    return r;
+}
+
+}  // namespace sam::synth

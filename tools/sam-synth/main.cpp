@@ -1,0 +1,37 @@
+// sam-synth: synthetic maps with exact ground-truth SAMs (docs/synth.md).
+#include <iostream>
+
+#include "sam/cli/runner.hpp"
+#include "sam/synth/dataset.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"Synthetic maps with exact ground-truth Scene Action Maps: floor-plans, hand-drawn sketches and\n"
+                 "satellite-like images of generated worlds. Writes per map <type>_<seed>.png, .graphml, .geojson\n"
+                 "(and _mask.png with --masks) plus manifest.csv into --out, and prints the manifest on stdout.\n"
+                 "Deterministic: the same type, seed and size give byte-identical files.\n"
+                 "Exit codes: 0 ok, 1 runtime/data error, 2 usage error.",
+                 "sam-synth"};
+    sam::cli::CommonOptions common;
+    sam::cli::add_common_options(app, common);
+    std::string type;
+    sam::synth::DatasetOptions o;
+    app.add_option("-t,--type", type, "Map type: floorplan, sketch or satellite")->required();
+    app.add_option("-s,--seed", o.seed, "First seed (maps use seed .. seed+count-1; see datasets/README.md for splits)")->required();
+    app.add_option("-n,--count", o.count, "Number of maps")->capture_default_str();
+    app.add_option("-o,--out", o.out_dir, "Output directory (created if missing)")->required();
+    app.add_option("--size", o.render.long_side, "Nominal longer image side in pixels, 200..8000")->capture_default_str();
+    app.add_flag("--masks", o.masks, "Also write the free-space mask of each map");
+    app.add_flag("--overwrite", o.overwrite, "Replace existing files");
+    return sam::cli::run(app, argc, argv, [&] {
+        sam::cli::set_log_options(common, "sam-synth");
+        o.type = sam::synth::parse_map_type(type);
+        const bool tty = sam::cli::stderr_is_tty() && !common.quiet;
+        const auto entries = sam::synth::write_dataset(o, [&](int i) {
+            if (tty) std::cerr << "\rsam-synth: " << (i + 1) << " / " << o.count << std::flush;
+        });
+        if (tty) std::cerr << "\n";
+        sam::cli::log(1, "wrote " + std::to_string(entries.size()) + " maps to " + o.out_dir);
+        std::cout << sam::synth::manifest_csv(entries);
+        return sam::cli::exit_ok;
+    });
+}
