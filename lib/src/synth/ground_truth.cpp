@@ -135,13 +135,16 @@ GroundTruth derive_ground_truth(const World& w) {
             b.dir = 1;
             b.axis = t;
             GtNode stem;
-            stem.fixed = centre + nrm * (cc.width / 2 + w.wall + std::min(0.6, 0.25 * (room.centre - centre).norm()));
+            stem.fixed = centre + nrm * (cc.width / 2 + w.wall + 0.4);
             stem.axis = nrm;
             stem.cluster = via;
             stem.role = "door-stem";
             GtNode dest;
             dest.kind = NodeKind::destination;
-            dest.fixed = room.centre;
+            // A little beyond the room centre, away from the door (annotators click into the room).
+            double hv = 0;
+            for (const auto& p : room.poly) hv = std::max(hv, std::abs((p - room.centre).dot(nrm)));
+            dest.fixed = room.centre + nrm * (0.2 * hv);
             dest.axis = -nrm;
             dest.role = "room";
             const int na = add_node(a), nb = add_node(b), ns = add_node(stem), nd = add_node(dest);
@@ -207,7 +210,9 @@ PlacedGroundTruth place_ground_truth(const GroundTruth& gt, const World& w, cons
     }
     for (const auto& e : gt.edges)
         if ((pixel[static_cast<std::size_t>(e.src)] - pixel[static_cast<std::size_t>(e.dst)]).norm() < o.min_gap_px)
-            throw Error("synth: cluster nodes closer than the minimum gap");
+            throw Error("synth: cluster nodes " + gt.nodes[static_cast<std::size_t>(e.src)].role + " -> " +
+                        gt.nodes[static_cast<std::size_t>(e.dst)].role + " closer than the minimum gap (" +
+                        std::to_string((pixel[static_cast<std::size_t>(e.src)] - pixel[static_cast<std::size_t>(e.dst)]).norm()) + " px)");
 
     Sam& sam = out.sam;
     for (std::size_t i = 0; i < n; ++i) {

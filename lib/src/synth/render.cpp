@@ -74,6 +74,46 @@ std::vector<Vec2> local_rect(const RoomFrame& f, double u0, double v0, double u1
     return {f.c + f.u * u0 + f.v * v0, f.c + f.u * u1 + f.v * v0, f.c + f.u * u1 + f.v * v1, f.c + f.u * u0 + f.v * v1};
 }
 
+// The world as a sketcher draws it: corridors f times wider (rooms pushed outwards to
+// stay beside them), and only some rooms drawn with their doors. Rooms whose pushed-out
+// shape would run into another corridor or room lose their door (they become blocks).
+World sketch_world(const World& w, double f, double keep_door_p, Rng& rng) {
+    World s = w;
+    for (auto& c : s.corridors) c.width *= f;
+    for (std::size_t i = 0; i < s.rooms.size(); ++i) {
+        Room& room = s.rooms[i];
+        const RoomFrame fr = room_frame(w, w.rooms[i]);
+        const Vec2 shift = fr.v * ((f - 1) * w.corridors[static_cast<std::size_t>(room.corridor)].width / 2);
+        for (auto& p : room.poly) p += shift;
+        room.centre += shift;
+    }
+    std::vector<Door> doors;
+    for (std::size_t i = 0; i < s.rooms.size(); ++i) {
+        Room& room = s.rooms[i];
+        if (room.door < 0) continue;
+        const bool keep = rng.chance(keep_door_p);
+        bool clear = keep;
+        for (std::size_t c = 0; clear && c < s.corridors.size(); ++c) {
+            if (static_cast<int>(c) == room.corridor) continue;
+            if (geom::polygon_polyline_distance(room.poly, s.corridors[c].line) < s.corridors[c].width / 2 + s.wall) clear = false;
+        }
+        for (std::size_t k = 0; clear && k < s.rooms.size(); ++k)
+            if (k != i && s.rooms[k].door >= 0 && geom::polygon_distance(room.poly, s.rooms[k].poly) < s.wall * 0.5) clear = false;
+        if (!clear) { room.door = -1; continue; }
+        Door d = w.doors[static_cast<std::size_t>(room.door)];
+        // Sketchers draw rooms as open alcoves of the corridor more often than as doors.
+        if (d.leaf && rng.chance(0.6)) {
+            const RoomFrame fr = room_frame(s, room);
+            d.width = std::max(d.width, 2 * fr.hu * rng.uniform(0.4, 0.95));
+            d.leaf = false;
+        }
+        room.door = static_cast<int>(doors.size());
+        doors.push_back(d);
+    }
+    s.doors = std::move(doors);
+    return s;
+}
+
 }  // namespace
 
 const char* to_string(MapType type) {
@@ -107,28 +147,44 @@ Rendering render(MapType type, const World& world, std::uint64_t seed, const Ren
 Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions& o) {
     if (w.kind != WorldKind::indoor) throw Error("synth: sketches are rendered from indoor worlds");
     Rng rng(Rng::mix(seed, 11));
-    const GroundTruth gt = derive_ground_truth(w);
     double rot = 0;
     if (w.height > w.width * 1.15 && rng.chance(0.75)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
     if (rng.chance(0.3)) rot += rng.uniform(-0.45, 0.45);
     const int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.86, 1.0)));
     const int margin = rng.integer(15, 60);
-    double strength = rng.uniform(1.15, 1.6), shear = rng.uniform(0.1, 0.35);
+    const double strength = rng.uniform(1.15, 1.6), shear = rng.uniform(0.1, 0.35);
+    // Sketchers draw corridors wide: aim at a median corridor of 28-48 px.
+    std::vector<double> widths;
+    for (const auto& c : w.corridors) widths.push_back(c.width);
+    std::sort(widths.begin(), widths.end());
+    const double approx_scale = (long_side - 2.0 * margin) / std::max(w.width, w.height);
+    const double widen = std::clamp(rng.uniform(28.0, 48.0) / (widths[widths.size() / 2] * approx_scale), 1.0, 2.2);
+    const double keep_door_p = rng.uniform(0.35, 0.8);
+    const std::uint64_t world_seed = Rng::mix(seed, 13);
     Rng warp_rng(Rng::mix(seed, 12));
     int W = 0, H = 0;
-    auto [T, placed] = fit_and_place(
-        w, gt,
-        [&](int attempt) {
-            const double f = std::pow(0.6, attempt);
-            return Warp::random(warp_rng, w.width, w.height, 1 + (strength - 1) * f, shear * f);
-        },
-        rot, long_side, margin, 380, W, H);
+    World sw;
+    Transform T;
+    PlacedGroundTruth placed;
+    for (int attempt = 0;; ++attempt) {
+        const double fa = attempt < 7 ? std::pow(0.6, attempt) : 0.0;
+        Rng room_rng(world_seed);
+        sw = sketch_world(w, 1 + (widen - 1) * fa, keep_door_p, room_rng);
+        const Warp warp = fa > 0 ? Warp::random(warp_rng, sw.width, sw.height, 1 + (strength - 1) * fa, shear * fa) : Warp{};
+        T = Transform::fit(raster::extent_points(sw), warp, rot, long_side, margin, 380, W, H);
+        try {
+            placed = place_ground_truth(derive_ground_truth(sw), sw, T);
+            break;
+        } catch (const Error&) {
+            if (fa == 0.0) throw;
+        }
+    }
     Rendering r;
     r.type = MapType::sketch;
     r.transform = T;
     r.gt = std::move(placed);
     const cv::Size size(W, H);
-    r.free_mask = raster::free_mask(w, T, size, {true, false});
+    r.free_mask = raster::free_mask(sw, T, size, {true, false});
     const int paper = rng.integer(244, 255);
     r.image = cv::Mat(size, CV_8UC3, cv::Scalar(paper, paper, paper));
 
@@ -147,9 +203,12 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
     cv::findContours(r.free_mask.clone(), contours, hier, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
     const double hatch_p = rng.uniform(0.6, 1.0);
     const double base_angle = rng.chance(0.7) ? rng.uniform(0.6, 1.1) : rng.uniform(-1.3, 1.3);
+    cv::Mat hatched(size, CV_8UC1, cv::Scalar(0));
     auto hatch_block = [&](const cv::Mat& block) {
         cv::Mat m;
         cv::bitwise_and(block, ~free_dil, m);
+        cv::bitwise_and(m, ~hatched, m);
+        hatched |= m;
         const cv::Rect roi = cv::boundingRect(m);
         if (roi.area() < 20) return;
         const double angle = base_angle + rng.uniform(-0.25, 0.25) + (rng.chance(0.15) ? pi / 2 : 0.0);
@@ -164,11 +223,15 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
         hatch_block(block);
     }
     std::vector<std::vector<Vec2>> extra_outlines;
-    for (const auto& room : w.rooms) {
-        if (room.door >= 0 || !rng.chance(0.55)) continue;
+    for (const auto& room : sw.rooms) {
+        if (room.door >= 0 || !rng.chance(0.35)) continue;
         auto px = raster::to_pixels(room.poly, T, true);
         cv::Mat block(size, CV_8UC1, cv::Scalar(0));
         raster::fill(block, px, cv::Scalar(255));
+        // Rooms inside an already hatched block are part of it.
+        cv::Mat overlap;
+        cv::bitwise_and(block, hatched, overlap);
+        if (cv::countNonZero(overlap) * 3 > cv::countNonZero(block)) continue;
         hatch_block(block);
         extra_outlines.push_back(px);
     }
@@ -182,13 +245,13 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
     }
     for (const auto& px : extra_outlines) draw::stroke(r.image, px, true, pen, rng);
     // Open ends (exits) get squiggles instead of a closing wall; so do some doors.
-    const auto deg = junction_degrees(w);
+    const auto deg = junction_degrees(sw);
     const cv::Scalar paper_c(paper, paper, paper);
-    for (std::size_t c = 0; c < w.corridors.size(); ++c) {
-        const Corridor& cc = w.corridors[c];
+    for (std::size_t c = 0; c < sw.corridors.size(); ++c) {
+        const Corridor& cc = sw.corridors[c];
         for (int e = 0; e < 2; ++e) {
             const int j = e == 0 ? cc.a : cc.b;
-            if (deg[static_cast<std::size_t>(j)] != 1 || !w.junctions[static_cast<std::size_t>(j)].exit) continue;
+            if (deg[static_cast<std::size_t>(j)] != 1 || !sw.junctions[static_cast<std::size_t>(j)].exit) continue;
             const double len = polyline_length(cc.line);
             const double s = e == 0 ? 0.0 : len;
             const Vec2 p = polyline_point(cc.line, s);
@@ -200,13 +263,13 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
             draw::squiggle(r.image, a, b, out, rng.uniform(4.0, 9.0), pen, rng);
         }
     }
-    for (const auto& d : w.doors) {
+    for (const auto& d : sw.doors) {
         if (!d.leaf || !rng.chance(0.3)) continue;
-        const Corridor& cc = w.corridors[static_cast<std::size_t>(d.corridor)];
+        const Corridor& cc = sw.corridors[static_cast<std::size_t>(d.corridor)];
         const Vec2 c = polyline_point(cc.line, d.s);
         const Vec2 t = polyline_tangent(cc.line, d.s);
         const Vec2 n = geom::perp(t) * d.side;
-        const Vec2 m = c + n * (cc.width / 2 + w.wall / 2);
+        const Vec2 m = c + n * (cc.width / 2 + sw.wall / 2);
         const Vec2 a = T.to_pixel(m - t * (d.width / 2)), b = T.to_pixel(m + t * (d.width / 2));
         draw::squiggle(r.image, a, b, T.direction(m, -n).normalized(), rng.uniform(2.0, 4.0), pen, rng);
     }
@@ -227,8 +290,14 @@ Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptio
     const GroundTruth gt = derive_ground_truth(w);
     double rot = 0;
     if (w.height > w.width * 1.15 ? rng.chance(0.6) : rng.chance(0.1)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
-    const int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.75, 1.3)));
     const int margin = rng.integer(45, 90);
+    // Varied resolution, but no closer than about 24 px per metre (tiny floors stay small).
+    const double max_ppm = rng.uniform(16.0, 26.0);
+    // ... and no coarser than 7 px per metre (big floors get bigger images, up to 1.6x).
+    const double extent = std::max(w.width, w.height);
+    int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.75, 1.3)));
+    long_side = std::max(long_side, std::min(static_cast<int>(o.long_side * 1.6), static_cast<int>(extent * 7.0) + 2 * margin));
+    long_side = std::min(long_side, static_cast<int>(extent * max_ppm) + 2 * margin);
     int W = 0, H = 0;
     auto [T, placed] = fit_and_place(w, gt, [](int) { return Warp{}; }, rot, long_side, margin, 420, W, H);
     Rendering r;
@@ -269,7 +338,8 @@ Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptio
             const double hw = cc.width / 2 - 0.05;
             raster::fill(wall, raster::to_pixels({p - n * hw - t * 0.1, p + n * hw - t * 0.1, p + n * hw + t * (w.wall * 3 + 0.5), p - n * hw + t * (w.wall * 3 + 0.5)}, T, true), cv::Scalar(0));
             const Vec2 q = P(p + t * (w.wall * 3 + 1.2));
-            draw::centred_text(r.image, rng.chance(0.5) ? "EXIT" : "ENTRANCE", q, cc.width * s * 1.5, cv::FONT_HERSHEY_SIMPLEX, 0.25, 0.5, text_c, 1);
+            if (q.x() > 30 && q.y() > 10 && q.x() < W - 30 && q.y() < H - 10)
+                draw::centred_text(r.image, rng.chance(0.5) ? "EXIT" : "ENTRANCE", q, cc.width * s * 1.5, cv::FONT_HERSHEY_SIMPLEX, 0.25, 0.5, text_c, 1);
         }
     }
     if (style == 0) {

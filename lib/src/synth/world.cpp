@@ -326,8 +326,10 @@ void normalise_extent(World& w, double margin) {
 
 }  // namespace
 
-World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
-    Rng rng(Rng::mix(seed, 1));
+namespace {
+
+World indoor_attempt(std::uint64_t seed, int attempt, const IndoorOptions& o) {
+    Rng rng(Rng::mix(seed, 1 + 1000 * static_cast<std::uint64_t>(attempt)));
     World w;
     w.kind = WorldKind::indoor;
     w.seed = seed;
@@ -336,7 +338,8 @@ World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
     w.node_k = rng.uniform(0.75, 1.0);
 
     const int nx = rng.integer(o.min_grid, o.max_grid);
-    const int ny = rng.integer(1, std::max(1, std::min(3, o.max_grid - 1)));
+    int ny = rng.integer(1, std::max(1, std::min(3, o.max_grid - 1)));
+    if (nx * ny < 4) ny = 2;  // at least a few junctions
     std::vector<double> xs{0}, ys{0};
     for (int i = 1; i < nx; ++i) {
         double s = rng.uniform(o.min_spacing, o.max_spacing);
@@ -364,7 +367,7 @@ World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
     for (const auto& e : cand) (dsu.unite(e.a, e.b) ? tree : rest).push_back(e);
     // Prune leaves so that floors vary in size, then add loops among what is left.
     std::vector<bool> alive(static_cast<std::size_t>(n), true);
-    int target = rng.integer(std::max(2, n / 2), n);
+    int target = rng.integer(std::max(4, (2 * n) / 3), n);
     for (int count = n; count > target;) {
         std::vector<int> deg(static_cast<std::size_t>(n), 0);
         for (const auto& e : tree) { ++deg[static_cast<std::size_t>(e.a)]; ++deg[static_cast<std::size_t>(e.b)]; }
@@ -399,10 +402,17 @@ World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
             used[static_cast<std::size_t>(e.a)].insert(d);
             used[static_cast<std::size_t>(e.b)].insert(d + 2);
         }
+        // A new corridor piece must keep clear of every corridor it does not start from.
+        auto spur_clear = [&](const Vec2& a, const Vec2& b) {
+            for (const auto& c : w.corridors)
+                for (std::size_t i = 0; i + 1 < c.line.size(); ++i)
+                    if (geom::segment_distance(a, b, c.line[i], c.line[i + 1]) < c.width / 2 + o.max_width + 2.0) return false;
+            return true;
+        };
         for (int v = 0; v < n; ++v) {
             if (!alive[static_cast<std::size_t>(v)] || used[static_cast<std::size_t>(v)].empty()) continue;
             for (int d = 0; d < 4; ++d) {
-                if (used[static_cast<std::size_t>(v)].count(d) || !rng.chance(0.22)) continue;
+                if (used[static_cast<std::size_t>(v)].count(d) || !rng.chance(0.3)) continue;
                 const int i = v % nx, j = v / nx;
                 const bool outward = (d == 0 && i == nx - 1) || (d == 2 && i == 0) || (d == 1 && j == ny - 1) || (d == 3 && j == 0);
                 double len;
@@ -419,10 +429,32 @@ World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
                     if (sp * 0.4 - 3.0 < 4.0) continue;
                 }
                 static const double dx[] = {1, 0, -1, 0}, dy[] = {0, 1, 0, -1};
-                const Vec2 p = w.junctions[static_cast<std::size_t>(v)].p + Vec2(dx[d], dy[d]) * len;
+                Vec2 dir(dx[d], dy[d]);
+                // Outward wings are sometimes diagonal and end in a cross-bar, as many
+                // buildings (and the reference sketches) have.
+                const bool wing = outward && rng.chance(0.35);
+                if (wing) {
+                    dir = geom::rotate(dir, (rng.chance(0.5) ? 1 : -1) * pi / 4);
+                    len = rng.uniform(9.0, 22.0);
+                }
+                const Vec2 start = w.junctions[static_cast<std::size_t>(v)].p;
+                const Vec2 p = start + dir * len;
+                if (!spur_clear(start + dir * 4.0, p + dir * 4.0)) continue;
                 w.junctions.push_back({p, outward && rng.chance(0.5 + o.exit_p / 2)});
                 add_corridor(v, static_cast<int>(w.junctions.size()) - 1);
                 used[static_cast<std::size_t>(v)].insert(d);
+                if (wing && rng.chance(0.6)) {
+                    const int jw = static_cast<int>(w.junctions.size()) - 1;
+                    w.junctions[static_cast<std::size_t>(jw)].exit = false;
+                    for (double sgn : {1.0, -1.0}) {
+                        if (sgn < 0 && rng.chance(0.3)) continue;
+                        const Vec2 arm = geom::perp(dir) * sgn;
+                        const double al = rng.uniform(5.0, 10.0);
+                        if (!spur_clear(p + arm * 3.0, p + arm * (al + 3.0))) continue;
+                        w.junctions.push_back({p + arm * al, rng.chance(o.exit_p + 0.2)});
+                        add_corridor(jw, static_cast<int>(w.junctions.size()) - 1);
+                    }
+                }
             }
         }
     }
@@ -434,6 +466,20 @@ World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
     place_rooms(w, rng, o);
     normalise_extent(w, 3.0);
     return w;
+}
+
+}  // namespace
+
+World generate_indoor(std::uint64_t seed, const IndoorOptions& o) {
+    // Floors with fewer than two real junctions, or without a dead end or exit (so without a
+    // destination on the corridors), teach little: draw again (deterministically).
+    for (int attempt = 0;; ++attempt) {
+        World w = indoor_attempt(seed, attempt, o);
+        const auto deg = junction_degrees(w);
+        const auto junctions = std::count_if(deg.begin(), deg.end(), [](int d) { return d >= 3; });
+        const auto ends = std::count_if(deg.begin(), deg.end(), [](int d) { return d == 1; });
+        if ((junctions >= 2 && ends >= 1) || attempt >= 20) return w;
+    }
 }
 
 // ---------------------------------------------------------------------------------------

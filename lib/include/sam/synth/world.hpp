@@ -89,10 +89,10 @@ struct World {
 
 // Parameter ranges of the generators (datasets/README.md lists the defaults).
 struct IndoorOptions {
-    int min_grid = 2, max_grid = 5;           // lattice columns (rows: 1 .. max_grid - 1)
+    int min_grid = 3, max_grid = 6;           // lattice columns (rows: 1 .. 3)
     double min_spacing = 9.0, max_spacing = 30.0;  // lattice spacing, metres
     double min_width = 1.6, max_width = 3.2;  // corridor width, metres
-    double extra_edge_p = 0.3;                // loops beyond the spanning tree
+    double extra_edge_p = 0.4;                // loops beyond the spanning tree
     double door_p = 0.55;                     // a room gets a door onto its corridor
     double hall_p = 0.35;                     // the floor has an open hall
     double exit_p = 0.4;                      // a dead end is an open exit instead

@@ -1,0 +1,4 @@
+sam_add_test(NAME synth_test SOURCES ground_truth_test.cpp render_test.cpp dataset_test.cpp
+             LIBS sam_synth sam_io nlohmann_json::nlohmann_json)
+sam_add_test(NAME synth_cli_test SOURCES cli_test.cpp LIBS sam_synth sam_io)
+add_dependencies(synth_cli_test sam-synth)

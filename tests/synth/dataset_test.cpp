@@ -1,0 +1,99 @@
+// Datasets on disk: files, manifest, byte-identical reruns, geometry file.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "sam/error.hpp"
+#include "sam/graph/validate.hpp"
+#include "sam/io/file.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
+#include "sam/synth/dataset.hpp"
+#include "sam_test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path p = fs::path(sam::test::binary_dir) / "tests" / "synth_tmp" / name;
+    fs::remove_all(p);
+    return p;
+}
+
+TEST(Dataset, WritesFilesAndManifest) {
+    const auto dir = temp_dir("write");
+    sam::synth::DatasetOptions o;
+    o.type = sam::synth::MapType::sketch;
+    o.seed = 100;
+    o.count = 2;
+    o.out_dir = dir.string();
+    o.masks = true;
+    const auto entries = sam::synth::write_dataset(o);
+    ASSERT_EQ(entries.size(), 2u);
+    for (const auto& e : entries) {
+        for (const auto& f : {e.image, e.graphml, e.geometry, e.mask}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+        const auto sam = sam::io::read_graphml((dir / e.graphml).string());
+        EXPECT_TRUE(sam::validate(sam).valid());
+        EXPECT_EQ(sam.num_nodes(), e.nodes);
+        const auto img = sam::io::read_image((dir / e.image).string());
+        EXPECT_EQ(img.cols, e.width);
+        EXPECT_EQ(sam.props().image, e.image);
+        // The geometry is GeoJSON with the SAM's nodes in metres.
+        const auto j = nlohmann::json::parse(sam::io::read_all((dir / e.geometry).string()));
+        EXPECT_EQ(j["type"], "FeatureCollection");
+        std::size_t nodes = 0, corridors = 0;
+        for (const auto& f : j["features"]) {
+            if (f["properties"]["feature"] == "sam_node") ++nodes;
+            if (f["properties"]["feature"] == "corridor") ++corridors;
+        }
+        EXPECT_EQ(nodes, e.nodes);
+        EXPECT_GT(corridors, 0u);
+    }
+    const std::string manifest = sam::io::read_all((dir / "manifest.csv").string());
+    EXPECT_EQ(manifest.substr(0, manifest.find('\n')), "image,graphml,geometry,mask,seed,type,width,height,nodes,edges");
+    EXPECT_NE(manifest.find("sketch_000101.png,sketch_000101.graphml,sketch_000101.geojson,sketch_000101_mask.png,101,sketch,"),
+              std::string::npos);
+    // No silent replacement.
+    EXPECT_THROW(sam::synth::write_dataset(o), sam::IoError);
+    o.overwrite = true;
+    EXPECT_NO_THROW(sam::synth::write_dataset(o));
+}
+
+TEST(Dataset, RerunIsByteIdentical) {
+    for (auto type : {sam::synth::MapType::floorplan, sam::synth::MapType::sketch, sam::synth::MapType::satellite}) {
+        const auto a = temp_dir(std::string("a_") + sam::synth::to_string(type));
+        const auto b = temp_dir(std::string("b_") + sam::synth::to_string(type));
+        sam::synth::DatasetOptions o;
+        o.type = type;
+        o.seed = 42;
+        o.count = 2;
+        o.masks = true;
+        o.out_dir = a.string();
+        sam::synth::write_dataset(o);
+        o.out_dir = b.string();
+        sam::synth::write_dataset(o);
+        std::size_t files = 0;
+        for (const auto& f : fs::directory_iterator(a)) {
+            ++files;
+            EXPECT_EQ(sam::io::read_all(f.path().string()), sam::io::read_all((b / f.path().filename()).string()))
+                << f.path().filename();
+        }
+        EXPECT_EQ(files, 9u);
+    }
+}
+
+TEST(Dataset, BadOptions) {
+    sam::synth::DatasetOptions o;
+    o.out_dir = temp_dir("bad").string();
+    o.count = 0;
+    EXPECT_THROW(sam::synth::write_dataset(o), sam::UsageError);
+    o.count = 1;
+    o.render.long_side = 10;
+    EXPECT_THROW(sam::synth::write_dataset(o), sam::UsageError);
+    EXPECT_THROW(sam::synth::parse_map_type("photo"), sam::UsageError);
+}
+
+}  // namespace
