@@ -311,7 +311,9 @@ Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptio
 
     // Styles: 0 = black filled walls, 1 = outlined walls (hatched or not), 2 = colour CAD.
     const int style = rng.weighted({0.4, 0.3, 0.3});
-    const cv::Scalar bg = style == 2 ? cv::Scalar(255, 255, 255) : cv::Scalar(rng.integer(238, 255), rng.integer(240, 255), rng.integer(240, 255));
+    const int paper = rng.integer(242, 255);
+    const cv::Scalar bg = style == 2 ? cv::Scalar(255, 255, 255)
+                                     : cv::Scalar(paper - rng.integer(0, 6), paper - rng.integer(0, 4), paper);
     r.image = cv::Mat(size, CV_8UC3, bg);
     const int dark = rng.integer(0, 70);
     const cv::Scalar wall_c = style == 2 ? (rng.chance(0.5) ? cv::Scalar(60, 170, 60) : cv::Scalar(190, 120, 40)) : cv::Scalar(dark, dark, dark);
@@ -432,12 +434,15 @@ Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptio
                 draw_rect(f.hu - 0.6, -f.hv + 0.6, f.hu - 0.1, f.hv - 0.1);
             }
         }
+        // Label (and sometimes the area) between the room centre and its door wall, only
+        // where it fits.
         const double label_w = std::min(2 * f.hu, 2 * f.hv) * s * 0.7;
-        draw::centred_text(r.image, room.label, P(f.c - f.v * (f.hv * 0.35)), label_w, font, 0.25, 0.7, text_c, 1);
-        if (rng.chance(0.3)) {
+        const Vec2 label_at = P(f.c - f.v * (f.hv * 0.3));
+        draw::centred_text(r.image, room.label, label_at, label_w, font, 0.25, 0.6, text_c, 1);
+        if (2 * f.hv * s > 70 && rng.chance(0.3)) {
             char area[32];
             std::snprintf(area, sizeof area, "%.1f m2", 4 * f.hu * f.hv);
-            draw::centred_text(r.image, area, P(f.c - f.v * (f.hv * 0.6)), label_w * 0.8, font, 0.2, 0.45, text_c, 1);
+            draw::centred_text(r.image, area, label_at + Vec2(0, 16), label_w * 0.7, font, 0.25, 0.4, text_c, 1);
         }
     }
     // Columns on some main corridors.
