@@ -53,7 +53,7 @@ TEST(Dataset, WritesFilesAndManifest) {
         EXPECT_GT(corridors, 0u);
     }
     const std::string manifest = sam::io::read_all((dir / "manifest.csv").string());
-    EXPECT_EQ(manifest.substr(0, manifest.find('\n')), "image,graphml,geometry,mask,seed,type,width,height,nodes,edges");
+    EXPECT_EQ(manifest.substr(0, manifest.find('\n')), "image,graphml,geometry,mask,seed,type,width,height,nodes,edges,geotiff,osm");
     EXPECT_NE(manifest.find("sketch_000101.png,sketch_000101.graphml,sketch_000101.geojson,sketch_000101_mask.png,101,sketch,"),
               std::string::npos);
     // No silent replacement.
@@ -94,6 +94,53 @@ TEST(Dataset, BadOptions) {
     o.render.long_side = 10;
     EXPECT_THROW(sam::synth::write_dataset(o), sam::UsageError);
     EXPECT_THROW(sam::synth::parse_map_type("photo"), sam::UsageError);
+}
+
+}  // namespace
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+namespace {
+
+TEST(Dataset, SatelliteGeoTiffAndOsm) {
+    const auto dir = temp_dir("georef");
+    sam::synth::DatasetOptions o;
+    o.type = sam::synth::MapType::satellite;
+    o.seed = 9;
+    o.count = 1;
+    o.georef = true;
+    o.out_dir = dir.string();
+    const auto e = sam::synth::write_dataset(o).at(0);
+    ASSERT_EQ(e.geotiff, "satellite_000009.tif");
+    const auto sam = sam::io::read_graphml((dir / e.graphml).string());
+    GDALAllRegister();
+    GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen((dir / e.geotiff).string().c_str(), GA_ReadOnly));
+    ASSERT_NE(ds, nullptr);
+    EXPECT_EQ(ds->GetRasterXSize(), e.width);
+    EXPECT_EQ(ds->GetRasterCount(), 3);
+    double gt[6];
+    ASSERT_EQ(ds->GetGeoTransform(gt), CE_None);
+    const OGRSpatialReference* srs = ds->GetSpatialRef();
+    ASSERT_NE(srs, nullptr);
+    EXPECT_STREQ(srs->GetAuthorityCode(nullptr), "32648");
+    // A node's pixel through the GeoTIFF geotransform = UTM origin + its world metres.
+    const std::string origin = sam.props().extra.at("utm_origin");
+    const double e0 = std::stod(origin.substr(0, origin.find(' '))), n0 = std::stod(origin.substr(origin.find(' ') + 1));
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        EXPECT_NEAR(gt[0] + gt[1] * n.x + gt[2] * n.y, e0 + *n.geo_x, 1e-6);
+        EXPECT_NEAR(gt[3] + gt[4] * n.x + gt[5] * n.y, n0 + *n.geo_y, 1e-6);
+    }
+    GDALClose(ds);
+    const std::string osm = sam::io::read_all((dir / e.osm).string());
+    EXPECT_EQ(osm.rfind("<?xml", 0), 0u);
+    EXPECT_NE(osm.find("<osm version=\"0.6\""), std::string::npos);
+    EXPECT_NE(osm.find("<tag k=\"highway\""), std::string::npos);
+    EXPECT_NE(osm.find("lat=\"1."), std::string::npos);  // Singapore, UTM 48N
+    // georef is for satellites only.
+    o.type = sam::synth::MapType::sketch;
+    EXPECT_THROW(sam::synth::write_dataset(o), sam::UsageError);
 }
 
 }  // namespace

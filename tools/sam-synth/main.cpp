@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     app.add_option("-o,--out", o.out_dir, "Output directory (created if missing)")->required();
     app.add_option("--size", o.render.long_side, "Nominal longer image side in pixels, 200..8000")->capture_default_str();
     app.add_flag("--masks", o.masks, "Also write the free-space mask of each map");
+    app.add_flag("--georef", o.georef, "Satellite only: also write <stem>.tif (GeoTIFF, EPSG:32648) and <stem>.osm (OSM XML roads)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing files");
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-synth");

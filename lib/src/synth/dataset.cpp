@@ -13,6 +13,7 @@
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/synth/geojson.hpp"
+#include "sam/synth/georef.hpp"
 
 namespace sam::synth {
 
@@ -41,6 +42,11 @@ GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions&
         const Eigen::Vector2d w0 = -inv * o;
         p.geotransform = std::array<double, 6>{w0.x(), inv(0, 0), inv(0, 1), w0.y(), inv(1, 0), inv(1, 1)};
     }
+    if (type == MapType::satellite) {
+        const GeoReference g = georeference_for(m.world);
+        p.extra["utm_epsg"] = std::to_string(g.epsg);
+        p.extra["utm_origin"] = io::format_double(g.easting0) + " " + io::format_double(g.northing0);
+    }
     p.provenance.tool = "sam-synth";
     p.provenance.version = sam::cli::version();
     p.provenance.parameters = std::string("{\"type\":\"") + to_string(type) + "\",\"seed\":" + std::to_string(seed) +
@@ -50,10 +56,10 @@ GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions&
 
 std::string manifest_csv(const std::vector<DatasetEntry>& entries) {
     std::ostringstream out;
-    out << "image,graphml,geometry,mask,seed,type,width,height,nodes,edges\n";
+    out << "image,graphml,geometry,mask,seed,type,width,height,nodes,edges,geotiff,osm\n";
     for (const auto& e : entries)
         out << e.image << ',' << e.graphml << ',' << e.geometry << ',' << e.mask << ',' << e.seed << ',' << to_string(e.type) << ','
-            << e.width << ',' << e.height << ',' << e.nodes << ',' << e.edges << '\n';
+            << e.width << ',' << e.height << ',' << e.nodes << ',' << e.edges << ',' << e.geotiff << ',' << e.osm << '\n';
     return out.str();
 }
 
@@ -61,6 +67,7 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
     if (o.count < 1) throw UsageError("--count must be at least 1");
     if (o.out_dir.empty()) throw UsageError("an output directory is required");
     if (o.render.long_side < 200 || o.render.long_side > 8000) throw UsageError("--size must lie in [200, 8000] px");
+    if (o.georef && o.type != MapType::satellite) throw UsageError("--georef applies to satellite maps only");
     std::error_code ec;
     std::filesystem::create_directories(o.out_dir, ec);
     if (ec || !std::filesystem::is_directory(o.out_dir))
@@ -88,6 +95,13 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
         io::write_graphml(sam, (dir / e.graphml).string(), o.overwrite);
         io::write_all((dir / e.geometry).string(), world_to_geojson(m.world, &m.rendering.gt), o.overwrite);
         if (o.masks) io::write_image(m.rendering.free_mask, (dir / e.mask).string(), o.overwrite);
+        if (o.georef) {
+            e.geotiff = stem + ".tif";
+            e.osm = stem + ".osm";
+            const GeoReference g = georeference_for(m.world);
+            write_geotiff(m.rendering.image, m.rendering.transform, m.world, g, (dir / e.geotiff).string(), o.overwrite);
+            io::write_all((dir / e.osm).string(), world_to_osm_xml(m.world, g), o.overwrite);
+        }
         e.width = m.rendering.image.cols;
         e.height = m.rendering.image.rows;
         e.nodes = sam.num_nodes();

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "raster.hpp"
+#include "sam/synth/georef.hpp"
 
 namespace sam::synth {
 
@@ -62,6 +63,10 @@ std::string world_to_geojson(const World& w, const PlacedGroundTruth* placed) {
                          {"extent", {0.0, 0.0, mm(w.width), mm(w.height)}},
                          {"wall_thickness", mm(w.wall)},
                          {"node_k", mm(w.node_k)}};
+    if (w.kind == WorldKind::outdoor) {
+        const GeoReference g = georeference_for(w);
+        root["sam_synth"]["utm"] = {{"epsg", g.epsg}, {"easting0", g.easting0}, {"northing0", g.northing0}};
+    }
     Json fs = Json::array();
     const auto deg = junction_degrees(w);
     const char* lane = w.kind == WorldKind::indoor ? "corridor" : "road";

@@ -50,7 +50,8 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
     if (w.kind != WorldKind::outdoor) throw Error("synth: satellite images are rendered from outdoor worlds");
     Rng rng(Rng::mix(seed, 31));
     const GroundTruth gt = derive_ground_truth(w);
-    const double s = std::min(1.4, o.long_side * rng.uniform(0.55, 1.0) / std::max(w.width, w.height));
+    // About 0.45-1.0 px per metre, like the reference crops (roads 5-12 px wide).
+    const double s = std::min(1.0, o.long_side * rng.uniform(0.55, 1.0) / std::max(w.width, w.height));
     const int W = static_cast<int>(std::ceil(w.width * s)), H = static_cast<int>(std::ceil(w.height * s));
     const cv::Size size(W, H);
     Rendering r;
@@ -65,11 +66,11 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
     auto poly_px = [&](const std::vector<Vec2>& poly) { return raster::to_pixels(poly, T, true); };
 
     // Ground: a base tone, large patches of other land cover, smooth noise.
-    static const cv::Scalar grounds[] = {{80, 120, 105}, {95, 135, 140}, {90, 110, 120}, {70, 115, 95}, {120, 150, 160}};
+    static const cv::Scalar grounds[] = {{60, 85, 70}, {95, 120, 125}, {80, 100, 105}, {55, 80, 62}, {120, 140, 150}};
     const cv::Scalar ground = jitter(rng, grounds[rng.integer(0, 4)], 12);
     cv::Mat img(size, CV_8UC3, ground);
-    const int patches = rng.integer(6, 18);
-    static const cv::Scalar covers[] = {{60, 100, 70}, {150, 170, 180}, {110, 140, 150}, {55, 85, 60}, {170, 185, 195}, {90, 125, 120}};
+    const int patches = rng.integer(12, 35);
+    static const cv::Scalar covers[] = {{45, 75, 50}, {150, 165, 175}, {105, 130, 140}, {40, 65, 45}, {165, 175, 185}, {85, 110, 105}};
     for (int i = 0; i < patches; ++i) {
         const Vec2 c(rng.uniform(0, w.width), rng.uniform(0, w.height));
         const auto poly = geom::oriented_rect(c, geom::rotate(Vec2(1, 0), rng.uniform(0, pi)), rng.uniform(30, 150), rng.uniform(20, 100));
@@ -92,10 +93,10 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
         const double g = rng.uniform(3.0, 9.0);
         for (const auto& p : b.poly) pad.push_back(p + (p - c).normalized() * g);
         const int v = rng.integer(140, 200);
-        raster::fill(img, poly_px(pad), jitter(rng, cv::Scalar(v, v, v + 5), 8), cv::LINE_AA);
+        raster::fill(img, poly_px(pad), jitter(rng, cv::Scalar(v - 8, v, v + 4), 5), cv::LINE_AA);
     }
     // Roads: kerb, asphalt, lane marks, a few cars.
-    const int asphalt = rng.integer(75, 125);
+    const int asphalt = rng.integer(85, 150);
     const cv::Scalar asphalt_c(asphalt + rng.integer(0, 10), asphalt, asphalt - rng.integer(0, 8));
     const cv::Scalar kerb_c = jitter(rng, cv::Scalar(165, 170, 170), 15);
     for (std::size_t c = 0; c < w.corridors.size(); ++c) {
@@ -135,7 +136,7 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
     // Shadows (trees and buildings) into one mask, then roofs and canopies.
     const double sun = rng.uniform(0, 2 * pi);
     const Vec2 sun_dir(std::cos(sun), std::sin(sun));
-    const double shadow_k = rng.uniform(0.25, 0.7);
+    const double shadow_k = rng.uniform(0.08, 0.25);
     cv::Mat shadow(size, CV_8UC1, cv::Scalar(0));
     for (const auto& b : w.buildings) {
         std::vector<Vec2> pts = b.poly;
@@ -155,14 +156,15 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
             }
         }
     }
-    static const cv::Scalar roofs[] = {{180, 180, 178}, {225, 228, 230}, {170, 120, 70}, {60, 80, 170}, {95, 95, 95}, {130, 140, 90}};
+    // Mostly grey and white industrial roofs, some blue, brick and green ones.
+    static const cv::Scalar roofs[] = {{175, 175, 172}, {215, 218, 220}, {160, 125, 90}, {85, 95, 150}, {120, 120, 118}, {140, 150, 125}};
     for (const auto& t : w.trees) {
         const cv::Scalar leaf = jitter(rng, cv::Scalar(45, 95, 55), 12);
         raster::fill(img, poly_px(raster::circle(t.p, t.radius, 12)), leaf, cv::LINE_AA);
         raster::fill(img, poly_px(raster::circle(t.p + Vec2(-0.3, 0.3) * t.radius, t.radius * 0.5, 8)), leaf + cv::Scalar(15, 25, 15), cv::LINE_AA);
     }
     for (const auto& b : w.buildings) {
-        const cv::Scalar roof = jitter(rng, roofs[b.roof % 6], 18);
+        const cv::Scalar roof = jitter(rng, roofs[b.roof % 6], 14);
         std::vector<Vec2> top = b.poly;
         if (b.occluder) {
             // Off-nadir view: the roof of a tall building leans over the junction beside it.
@@ -200,19 +202,23 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
     {
         cv::Mat f;
         img.convertTo(f, CV_32FC3);
-        const cv::Mat n1 = value_noise(rng, size, 96, 3), n2 = value_noise(rng, size, 8, 1);
-        const double a1 = rng.uniform(6, 16), a2 = rng.uniform(3, 9);
+        const cv::Mat n1 = value_noise(rng, size, 96, 3), n2 = value_noise(rng, size, 3, 1);
+        const double a1 = rng.uniform(5, 12), a2 = rng.uniform(4, 9);
+        const double desat = rng.uniform(0.15, 0.45);
         const double contrast = rng.uniform(0.85, 1.15), bright = rng.uniform(-15, 15);
-        const double g[3] = {rng.uniform(0.9, 1.1), rng.uniform(0.92, 1.08), rng.uniform(0.9, 1.1)};
+        const double g[3] = {rng.uniform(0.95, 1.04), rng.uniform(0.96, 1.04), rng.uniform(0.96, 1.05)};
         for (int y = 0; y < H; ++y) {
             auto* row = f.ptr<cv::Vec3f>(y);
             const auto* r1 = n1.ptr<cv::Vec3f>(y);
             const auto* r2 = n2.ptr<float>(y);
-            for (int x = 0; x < W; ++x)
+            for (int x = 0; x < W; ++x) {
+                const double grey = (row[x][0] + row[x][1] + row[x][2]) / 3.0;
                 for (int ch = 0; ch < 3; ++ch) {
-                    const double v = (row[x][ch] - 128.0) * contrast + 128.0 + bright + a1 * r1[x][ch] + a2 * r2[x];
+                    const double c = row[x][ch] * (1 - desat) + grey * desat;
+                    const double v = (c - 128.0) * contrast + 128.0 + bright + a1 * r1[x][ch] + a2 * r2[x];
                     row[x][ch] = static_cast<float>(v * g[ch]);
                 }
+            }
         }
         f.convertTo(img, CV_8UC3);
     }

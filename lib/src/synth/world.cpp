@@ -778,17 +778,20 @@ World generate_outdoor(std::uint64_t seed, const OutdoorOptions& o) {
             }
         }
     }
-    const int tries = static_cast<int>(w.width * w.height / 500.0);
+    const int tries = static_cast<int>(w.width * w.height / 250.0);
     for (int t = 0; t < tries; ++t) {
         const Vec2 c(rng.uniform(0, w.width), rng.uniform(0, w.height));
         const Vec2 u = rng.chance(0.5) ? ux : perp(ux);
-        const double hu = rng.uniform(7.0, industrial ? 45.0 : 28.0), hv = rng.uniform(6.0, industrial ? 30.0 : 20.0);
+        // Many small sheds and a few large halls.
+        const bool large = rng.chance(0.25);
+        const double hu = large ? rng.uniform(20.0, industrial ? 50.0 : 30.0) : rng.uniform(5.0, 16.0);
+        const double hv = large ? rng.uniform(12.0, industrial ? 30.0 : 20.0) : rng.uniform(4.0, 10.0);
         auto poly = geom::oriented_rect(c, u, hu, hv);
-        if (!building_ok(poly, rng.uniform(4.0, 10.0))) continue;
+        if (!building_ok(poly, rng.uniform(3.0, 9.0))) continue;
         Building b;
         b.poly = poly;
         b.height = rng.uniform(4.0, industrial ? 18.0 : 30.0);
-        b.roof = rng.integer(0, 5);
+        b.roof = rng.weighted({0.35, 0.3, 0.12, 0.08, 0.1, 0.05});
         w.buildings.push_back(b);
     }
     // Trees along some roads and in clumps.

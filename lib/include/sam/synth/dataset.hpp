@@ -32,11 +32,13 @@ struct DatasetOptions {
     std::string out_dir;
     bool overwrite = false;   // replace existing files
     bool masks = false;       // also write the free-space mask PNG per map
+    bool georef = false;      // satellite only: also a GeoTIFF and an OSM XML file per map
     RenderOptions render;
 };
 
 struct DatasetEntry {
     std::string image, graphml, geometry, mask;  // file names relative to out_dir
+    std::string geotiff, osm;                    // with georef
     std::uint64_t seed = 0;
     MapType type = MapType::sketch;
     int width = 0, height = 0;
@@ -46,8 +48,9 @@ struct DatasetEntry {
 // File stem of a map: "<type>_<seed, 6+ digits>".
 std::string map_stem(MapType type, std::uint64_t seed);
 
-// Writes every map (PNG, GraphML, GeoJSON [, mask PNG]) and DIR/manifest.csv (columns:
-// image,graphml,geometry,mask,seed,type,width,height,nodes,edges). Creates out_dir. Each file
+// Writes every map (PNG, GraphML, GeoJSON [, mask PNG] [, GeoTIFF, OSM]) and
+// DIR/manifest.csv (columns: image,graphml,geometry,mask,seed,type,width,height,nodes,edges,
+// geotiff,osm; optional files empty when not written). Creates out_dir. Each file
 // is written atomically; an existing file is an IoError unless overwrite. progress(i) is
 // called after map i (may be empty).
 std::vector<DatasetEntry> write_dataset(const DatasetOptions& options,

@@ -60,7 +60,7 @@ struct Door {
 struct Building {
     std::vector<Vec2> poly;  // corners counter-clockwise
     double height = 8.0;     // metres (shadow length, occlusion lean)
-    int roof = 0;            // roof colour class
+    int roof = 0;            // roof colour family: 0 grey, 1 white, 2 brick, 3 blue, 4 dark, 5 green
     bool occluder = false;   // tall building that leans over a junction in the satellite view
     Vec2 lean{0, 0};         // apparent roof displacement in the satellite view, metres
 };
@@ -99,7 +99,7 @@ struct IndoorOptions {
 };
 
 struct OutdoorOptions {
-    double min_extent = 450.0, max_extent = 800.0;  // metres (about 1 m per pixel)
+    double min_extent = 600.0, max_extent = 1000.0;  // metres (0.45-1 px per metre)
     double min_block = 70.0, max_block = 190.0;
     double min_width = 7.0, max_width = 14.0;       // road width, metres
     double water_p = 0.4;
