@@ -27,3 +27,32 @@ int behaviour_from_turn(const BehaviourSet& set, double turn_deg, double thresho
 }
 
 }  // namespace sam
+
+namespace sam {
+
+std::optional<Heading> slot_heading(const Sam& sam, NodeId v, int slot, int forward, int other_slot) {
+    const auto& g = sam.graph();
+    auto unit = [](double dx, double dy) -> std::optional<Heading> {
+        const double n = std::hypot(dx, dy);
+        if (n <= 0) return std::nullopt;
+        return Heading{dx / n, dy / n};
+    };
+    const auto& n = sam.node(v);
+    for (auto e : boost::make_iterator_range(boost::out_edges(v, g))) {
+        const auto& ep = sam.edge(e);
+        if (ep.slot == slot && ep.behaviour == forward) {
+            const auto& t = sam.node(sam.target(e));
+            return unit(t.x - n.x, t.y - n.y);
+        }
+    }
+    for (auto e : boost::make_iterator_range(boost::out_edges(v, g))) {
+        const auto& ep = sam.edge(e);
+        if (ep.slot == other_slot && ep.behaviour == forward) {
+            const auto& t = sam.node(sam.target(e));
+            return unit(n.x - t.x, n.y - t.y);
+        }
+    }
+    return std::nullopt;
+}
+
+}  // namespace sam
