@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -94,6 +95,49 @@ std::vector<std::string> missed_thresholds(const TaskCounts& total, const Thresh
     return out;
 }
 
+std::vector<ManifestEntry> parse_manifest(const std::string& text, const std::string& name, const std::string& base_dir) {
+    std::vector<ManifestEntry> out;
+    std::stringstream in(text);
+    std::string line;
+    long number = 0;
+    bool first = true;
+    auto resolve = [&](const std::string& p) {
+        if (p == "-" || base_dir.empty() || std::filesystem::path(p).is_absolute()) return p;
+        return (std::filesystem::path(base_dir) / p).string();
+    };
+    while (std::getline(in, line)) {
+        ++number;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        const std::string t = trim(line);
+        if (t.empty() || t[0] == '#') continue;
+        std::vector<std::string> fields;
+        if (t.find(',') != std::string::npos) {
+            std::stringstream f(t);
+            std::string field;
+            while (std::getline(f, field, ',')) fields.push_back(trim(field));
+            if (t.back() == ',') fields.emplace_back();
+        } else {
+            std::stringstream f(t);
+            std::string field;
+            while (f >> field) fields.push_back(field);
+        }
+        const bool was_first = first;
+        first = false;
+        if (was_first && fields.size() >= 2) {
+            std::string a = fields[0], b = fields[1];
+            for (auto* s : {&a, &b}) std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+            if (a == "pred" && b == "gt") continue;
+        }
+        if (fields.size() < 2 || fields.size() > 3)
+            throw FormatError(name, number, "expected PRED,GT[,NAME] or PRED GT [NAME], found " + std::to_string(fields.size()) + " field(s)");
+        for (std::size_t i = 0; i < 2; ++i)
+            if (fields[i].empty()) throw FormatError(name, number, i == 0 ? "empty PRED path" : "empty GT path");
+        out.push_back({resolve(fields[0]), resolve(fields[1]), fields.size() == 3 ? fields[2] : std::string(), number});
+    }
+    if (out.empty()) throw FormatError(name, 0, "the manifest lists no pairs");
+    return out;
+}
+
 void add_map(Report& report, std::string name, std::string pred, std::string gt, const MapEvaluation& evaluation) {
     MapReport m;
     m.name = std::move(name);
@@ -125,9 +169,9 @@ std::string format_table(const Report& report) {
     };
 
     out << "edges: " << to_string(report.edge_mode) << "; a node pair matches when closer than the radius\n";
-    out << pad_right("", name_w) << pad_left("", 8);
-    for (const auto& t : tasks(report.total)) out << "   " << pad_right(t.title, task_w + 3);
-    out << "\n" << pad_right("map", name_w) << pad_left("radius", 8);
+    std::string titles = pad_right("", name_w) + pad_left("", 8);
+    for (const auto& t : tasks(report.total)) titles += "   " + pad_right(t.title, task_w + 3);
+    out << trim(titles).insert(0, titles.find_first_not_of(' '), ' ') << "\n" << pad_right("map", name_w) << pad_left("radius", 8);
     for (std::size_t i = 0; i < 3; ++i) out << "   " << pad_left("tp", 3) << pad_left("pred", 6) << pad_left("ann", 6) << pad_left("P", 7) << pad_left("R", 7) << pad_left("F1", 7);
     out << "\n";
     for (const auto& m : report.maps) {
@@ -145,19 +189,19 @@ std::string format_table(const Report& report) {
 
 namespace {
 
-nlohmann::json counts_json(const Counts& c) {
+nlohmann::ordered_json counts_json(const Counts& c) {
     const double p = c.precision(), r = c.recall(), f = c.f1();
     if (!std::isfinite(p) || !std::isfinite(r) || !std::isfinite(f)) throw std::logic_error("non-finite ratio in report");
     return {{"tp", c.tp}, {"predicted", c.predicted}, {"annotated", c.annotated}, {"precision", p}, {"recall", r}, {"f1", f}};
 }
 
-nlohmann::json task_counts_json(const TaskCounts& c) {
+nlohmann::ordered_json task_counts_json(const TaskCounts& c) {
     return {{"A", counts_json(c.nodes)}, {"B", counts_json(c.edges)}, {"C", counts_json(c.behaviours)},
             {"destinations", counts_json(c.destinations)}};
 }
 
-nlohmann::json gate_json(const Gate& g) {
-    nlohmann::json j = nlohmann::json::object();
+nlohmann::ordered_json gate_json(const Gate& g) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
     if (g.a) j["A"] = *g.a;
     if (g.b) j["B"] = *g.b;
     if (g.c) j["C"] = *g.c;
@@ -167,14 +211,14 @@ nlohmann::json gate_json(const Gate& g) {
 }  // namespace
 
 std::string to_json(const Report& report) {
-    nlohmann::json maps = nlohmann::json::array();
+    nlohmann::ordered_json maps = nlohmann::ordered_json::array();
     for (const auto& m : report.maps) {
-        nlohmann::json j = {{"name", m.name}, {"pred", m.pred}, {"gt", m.gt}, {"map_type", m.map_type}, {"radius", m.radius}};
+        nlohmann::ordered_json j = {{"name", m.name}, {"pred", m.pred}, {"gt", m.gt}, {"map_type", m.map_type}, {"radius", m.radius}};
         j.update(task_counts_json(m.counts));
         j["notes"] = m.notes;
         maps.push_back(std::move(j));
     }
-    nlohmann::json doc = {{"edge_mode", to_string(report.edge_mode)}, {"maps", maps}, {"total", task_counts_json(report.total)}};
+    nlohmann::ordered_json doc = {{"edge_mode", to_string(report.edge_mode)}, {"maps", maps}, {"total", task_counts_json(report.total)}};
     doc["thresholds"] = {{"min_precision", gate_json(report.thresholds.precision)},
                          {"min_recall", gate_json(report.thresholds.recall)},
                          {"min_f1", gate_json(report.thresholds.f1)},

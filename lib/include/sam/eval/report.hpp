@@ -47,6 +47,21 @@ struct Report {
     std::vector<std::string> failures;  // missed_thresholds(total, thresholds)
 };
 
+// One line of a manifest: a predicted and an annotated SAM, and an optional display name.
+struct ManifestEntry {
+    std::string pred;
+    std::string gt;
+    std::string name;  // "" = derive from gt
+    long line = 0;     // in the manifest, for messages
+};
+
+// Parses a manifest (format: docs/tools.md): one pair a line, "PRED,GT[,NAME]" (fields
+// trimmed) or, in a line without commas, "PRED GT [NAME]" separated by blanks; blank lines and
+// lines starting with '#' are skipped, and so is a first line "pred,gt..." (a CSV header).
+// Relative paths are taken relative to base_dir (when not empty). Throws FormatError naming
+// the manifest and the line.
+std::vector<ManifestEntry> parse_manifest(const std::string& text, const std::string& name, const std::string& base_dir);
+
 // Adds one evaluated map to the report (and to its total).
 void add_map(Report& report, std::string name, std::string pred, std::string gt, const MapEvaluation& evaluation);
 // Fills report.failures from the totals and report.thresholds.
