@@ -1,0 +1,221 @@
+// The drawing library: sizes, determinism, SVG well-formedness, styles present, bad input.
+#include <filesystem>
+
+#include <expat.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../eval/sam_fixture.hpp"
+#include "../cli/tool_runner.hpp"
+#include "../io/test_util.hpp"
+#include "sam/draw/draw.hpp"
+#include "sam/error.hpp"
+#include "sam/io/image.hpp"
+#include "sam/io/reference_json.hpp"
+
+namespace sam::draw {
+namespace {
+
+// A plain map the lattice fits on: light corridors on grey.
+cv::Mat lattice_map() {
+    cv::Mat m(500, 600, CV_8UC3, cv::Scalar(200, 200, 200));
+    for (int r = 0; r < 3; ++r) cv::line(m, {100, 100 + 100 * r}, {400, 100 + 100 * r}, cv::Scalar(255, 255, 255), 30);
+    for (int c = 0; c < 4; ++c) cv::line(m, {100 + 100 * c, 100}, {100 + 100 * c, 300}, cv::Scalar(255, 255, 255), 30);
+    return m;
+}
+
+// Pixels within tol of colour c (RGB).
+int count_colour(const cv::Mat& img, Color c, int tol = 40) {
+    cv::Mat mask;
+    cv::inRange(img, cv::Scalar(std::max(0, c.b - tol), std::max(0, c.g - tol), std::max(0, c.r - tol)),
+                cv::Scalar(std::min(255, c.b + tol), std::min(255, c.g + tol), std::min(255, c.r + tol)), mask);
+    return cv::countNonZero(mask);
+}
+
+bool well_formed_xml(const std::string& text, std::string* error = nullptr) {
+    XML_Parser p = XML_ParserCreate(nullptr);
+    const bool ok = XML_Parse(p, text.data(), static_cast<int>(text.size()), 1) == XML_STATUS_OK;
+    if (!ok && error) *error = std::string(XML_ErrorString(XML_GetErrorCode(p))) + " at line " + std::to_string(XML_GetCurrentLineNumber(p));
+    XML_ParserFree(p);
+    return ok;
+}
+
+std::size_t occurrences(const std::string& s, const std::string& what) {
+    std::size_t n = 0;
+    for (auto pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
+    return n;
+}
+
+TEST(Draw, RasterHasTheMapSizeAndShowsEveryStyle) {
+    const Sam sam = test::lattice_sam();
+    const cv::Mat img = render_raster(sam_scene(lattice_map(), sam));
+    EXPECT_EQ(img.cols, 600);
+    EXPECT_EQ(img.rows, 500);
+    EXPECT_EQ(img.type(), CV_8UC3);
+    const auto& set = sam.behaviours();
+    // Each behaviour has its own colour, and each is drawn.
+    EXPECT_NE(behaviour_color(set, 0), behaviour_color(set, 1));
+    EXPECT_NE(behaviour_color(set, 1), behaviour_color(set, 2));
+    EXPECT_NE(behaviour_color(set, 0), behaviour_color(set, 2));
+    for (int b = 0; b < 3; ++b) EXPECT_GT(count_colour(img, behaviour_color(set, b), 10), 100) << set.name(b);
+    // Destinations are reddish purple diamonds.
+    EXPECT_GT(count_colour(img, {204, 121, 167}, 10), 30);
+    // The node at (200, 200) is a white disc with a dark ring.
+    const cv::Vec3b centre = img.at<cv::Vec3b>(200, 200);
+    EXPECT_GT(centre[0], 230);
+    EXPECT_GT(count_colour(img(cv::Rect(195, 195, 11, 11)), {40, 40, 40}, 40), 8);
+}
+
+TEST(Draw, TwoWayEdgesAreOffsetApart) {
+    // Along the middle of the horizontal edge (100,100)-(200,100) both directions are drawn,
+    // one above and one below the centre line, with white between them.
+    const cv::Mat img = render_raster(sam_scene(lattice_map(), test::lattice_sam()));
+    const Color green = behaviour_color(BehaviourSet::decision(), 1);
+    int green_above = 0, green_below = 0;
+    for (int y = 95; y < 100; ++y) green_above += count_colour(img(cv::Rect(130, y, 1, 1)), green, 60);
+    for (int y = 101; y < 106; ++y) green_below += count_colour(img(cv::Rect(130, y, 1, 1)), green, 60);
+    EXPECT_GT(green_above, 0);
+    EXPECT_GT(green_below, 0);
+    EXPECT_GT(img.at<cv::Vec3b>(100, 130)[2], 150) << "a light gap between the two directions";
+}
+
+TEST(Draw, DeterministicBytes) {
+    const Sam sam = test::lattice_sam();
+    const cv::Mat map = lattice_map();
+    EXPECT_EQ(encode_scene(sam_scene(map, sam), Format::png), encode_scene(sam_scene(map, sam), Format::png));
+    EXPECT_EQ(encode_scene(sam_scene(map, sam), Format::svg), encode_scene(sam_scene(map, sam), Format::svg));
+}
+
+TEST(Draw, SvgIsWellFormedAndComplete) {
+    const Sam sam = test::lattice_sam();
+    DrawOptions o;
+    o.title = "a <title> & \"quotes\"";
+    o.labels = true;
+    const std::string svg = encode_scene(sam_scene(lattice_map(), sam, o), Format::svg);
+    std::string err;
+    EXPECT_TRUE(well_formed_xml(svg, &err)) << err;
+    EXPECT_NE(svg.find("width=\"600\" height=\"500\""), std::string::npos);
+    EXPECT_NE(svg.find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // the embedded map
+    EXPECT_NE(svg.find("a &lt;title&gt; &amp; &quot;quotes&quot;"), std::string::npos);
+    // One circle per changepoint (plus the legend's), one polygon per diamond and arrowhead.
+    EXPECT_GE(occurrences(svg, "<circle"), test::lattice_changepoints);
+    EXPECT_GE(occurrences(svg, "<polygon"), test::lattice_edges + 2);
+    EXPECT_NE(svg.find(">go-forward (22)<"), std::string::npos) << "legend counts";
+}
+
+TEST(Draw, ScaleAndOptions) {
+    const Sam sam = test::lattice_sam();
+    DrawOptions o;
+    o.scale = 2.0;
+    const cv::Mat img = render_raster(sam_scene(lattice_map(), sam, o));
+    EXPECT_EQ(img.cols, 1200);
+    EXPECT_EQ(img.rows, 1000);
+    o.scale = 0.0;
+    EXPECT_THROW(sam_scene(lattice_map(), sam, o), UsageError);
+    o = {};
+    o.fade = 1.5;
+    EXPECT_THROW(sam_scene(lattice_map(), sam, o), UsageError);
+    o = {};
+    o.line_scale = -1;
+    EXPECT_THROW(sam_scene(lattice_map(), sam, o), UsageError);
+    EXPECT_THROW(sam_scene(cv::Mat(), sam), std::invalid_argument);
+    // Without the legend the top-right corner keeps the (faded) map.
+    o = {};
+    o.legend = false;
+    const cv::Mat bare = render_raster(sam_scene(lattice_map(), sam, o));
+    EXPECT_EQ(bare.at<cv::Vec3b>(10, 590), cv::Vec3b(225, 225, 225));
+    // An empty SAM draws the map and the legend only.
+    EXPECT_EQ(render_raster(sam_scene(lattice_map(), Sam())).cols, 600);
+}
+
+TEST(Draw, UnknownBehaviourSetsGetDistinctColours) {
+    const BehaviourSet set({"turn-left", "go-forward", "turn-right", "u-turn", "stop"}, {2, 1, 0, 3, 4});
+    std::set<std::string> colours;
+    for (int b = 0; b < 5; ++b) colours.insert(to_hex(behaviour_color(set, b)));
+    EXPECT_EQ(colours.size(), 5u);
+}
+
+TEST(DrawDiff, StylesAndCounts) {
+    const Sam gt = test::lattice_sam();
+    Sam pred = gt;
+    pred.node(5).x += 25;                              // spurious + missed node, its edges spurious + missed
+    pred.edge(pred.edges()[0]).behaviour = 0;          // wrong behaviour (was go-forward)
+    const auto ev = eval::evaluate(pred, gt);
+    const Scene sc = diff_scene(lattice_map(), pred, gt, ev);
+    const cv::Mat img = render_raster(sc);
+    EXPECT_EQ(img.cols, 600);
+    EXPECT_GT(count_colour(img, {0, 114, 178}, 10), 200);   // matched
+    EXPECT_GT(count_colour(img, {213, 94, 0}, 10), 50);     // missed
+    EXPECT_GT(count_colour(img, {204, 121, 167}, 10), 30);  // spurious
+    EXPECT_GT(count_colour(img, {230, 159, 0}, 10), 20);    // wrong behaviour
+    const std::string svg = render_svg(sc);
+    std::string err;
+    EXPECT_TRUE(well_formed_xml(svg, &err)) << err;
+    EXPECT_NE(svg.find(">L/F<"), std::string::npos) << "wrong-behaviour label pred/GT";
+    EXPECT_NE(svg.find("wrong behaviour: 1 edge"), std::string::npos);
+    EXPECT_NE(svg.find(">P 0.917<"), std::string::npos) << "(A) precision 11/12";
+    EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
+    // The evaluation must belong to the graphs.
+    EXPECT_THROW(diff_scene(lattice_map(), gt, Sam(), ev), std::invalid_argument);
+}
+
+TEST(DrawFiles, FormatsAndAtomicWrites) {
+    EXPECT_EQ(format_for("a.png"), Format::png);
+    EXPECT_EQ(format_for("a.PNG"), Format::png);
+    EXPECT_EQ(format_for("b.svg"), Format::svg);
+    EXPECT_EQ(format_for("-"), Format::png);
+    EXPECT_THROW(format_for("c.jpg"), UsageError);
+    EXPECT_THROW(format_for("noext"), UsageError);
+
+    const auto dir = test::scratch_dir("draw_files");
+    const Sam sam = test::lattice_sam();
+    const std::string png = (dir / "x.png").string(), svg = (dir / "x.svg").string();
+    draw_sam(lattice_map(), sam, png);
+    draw_sam(lattice_map(), sam, svg);
+    const auto size = io::image_size(png);
+    EXPECT_EQ(size.width, 600);
+    EXPECT_EQ(size.height, 500);
+    EXPECT_TRUE(well_formed_xml(test::slurp(svg)));
+    // No overwrite: the file stays as it was.
+    const std::string before = test::slurp(png);
+    DrawOptions o;
+    o.scale = 0.5;
+    EXPECT_THROW(draw_sam(lattice_map(), sam, png, o, false), IoError);
+    EXPECT_EQ(test::slurp(png), before);
+    // A folder that does not exist: an error, and nothing left behind.
+    EXPECT_THROW(draw_sam(lattice_map(), sam, (dir / "no" / "y.png").string()), IoError);
+    std::size_t files = 0;
+    for ([[maybe_unused]] const auto& f : std::filesystem::directory_iterator(dir)) ++files;
+    EXPECT_EQ(files, 2u);
+}
+
+TEST(Draw, ReferenceMapsDrawAtTheirSize) {
+    const std::filesystem::path ref = test::reference_dir;
+    if (!std::filesystem::is_directory(ref)) GTEST_SKIP() << "reference maps not found at " << ref;
+    int maps = 0;
+    for (const char* sub : {"hand_drawn", "satmap"}) {
+        if (!std::filesystem::is_directory(ref / sub)) continue;
+        for (const auto& f : std::filesystem::directory_iterator(ref / sub)) {
+            const std::string name = f.path().filename().string();
+            if (!name.ends_with("_graph.json")) continue;
+            const std::string stem = name.substr(0, name.size() - 11);
+            auto image = ref / sub / (stem + ".jpeg");
+            if (!std::filesystem::exists(image)) image = ref / sub / (stem + ".png");
+            const cv::Mat map = io::read_image(image.string());
+            io::ReferenceImportOptions opt;
+            opt.image_width = map.cols;
+            opt.image_height = map.rows;
+            const Sam sam = io::read_reference_json(f.path().string(), opt);
+            const cv::Mat img = render_raster(sam_scene(map, sam));
+            EXPECT_EQ(img.size(), map.size()) << name;
+            const auto ev = eval::evaluate(sam, sam);
+            EXPECT_EQ(render_raster(diff_scene(map, sam, sam, ev)).size(), map.size()) << name;
+            ++maps;
+        }
+    }
+    EXPECT_GE(maps, 1);
+}
+
+}  // namespace
+}  // namespace sam::draw
