@@ -123,3 +123,35 @@ TEST(SamAnnotateCli, OverwriteIsExplicit) {
 
 }  // namespace
 }  // namespace sam
+
+namespace sam {
+namespace {
+
+TEST(SamAnnotateCli, EditAppliesEditsAndRejectsUnknownIds) {
+    const auto imported = test::run_tool("sam-annotate", "import " + example);
+    ASSERT_EQ(imported.rc, 0);
+    auto r = test::run_tool("sam-annotate",
+                            "edit - --remove-node n7 --add-node x=destination,300,390 --add-edge x:n3=go-forward "
+                            "--set-behaviour n0:n2=go-forward --bidirectional",
+                            imported.out);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const Sam sam = io::parse_graphml(r.out);
+    EXPECT_EQ(sam.num_nodes(), 8u);
+    ASSERT_TRUE(sam.find_node("x"));
+    EXPECT_TRUE(sam.find_edge(*sam.find_node("x"), *sam.find_node("n3")));
+    EXPECT_TRUE(sam.find_edge(*sam.find_node("n3"), *sam.find_node("x")));  // from --bidirectional
+    EXPECT_EQ(sam.edge(*sam.find_edge(*sam.find_node("n0"), *sam.find_node("n2"))).behaviour, 1);
+
+    r = test::run_tool("sam-annotate", "edit - --remove-node nope", imported.out);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("node 'nope' does not exist"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+    r = test::run_tool("sam-annotate", "edit - --remove-edge n0:n7", imported.out);
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("edge n0 -> n7 does not exist"), std::string::npos) << r.err;
+    r = test::run_tool("sam-annotate", "edit - --set-behaviour n0:n1=jump", imported.out);
+    EXPECT_EQ(r.rc, 2);
+}
+
+}  // namespace
+}  // namespace sam

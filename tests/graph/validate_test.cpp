@@ -104,10 +104,11 @@ TEST(ValidateTest, UnknownBehaviourSelfLoopParallelEdge) {
     EXPECT_EQ(count_code(r, "duplicate-edge"), 1u) << r.to_text();
 }
 
-TEST(ValidateTest, EmptyGraphIsValidAndReportSays) {
+TEST(ValidateTest, EmptyGraphIsAnError) {
     const auto r = validate(Sam{});
-    EXPECT_TRUE(r.valid());
-    EXPECT_NE(r.to_text().find("valid: 0 error(s)"), std::string::npos);
+    EXPECT_FALSE(r.valid());
+    EXPECT_EQ(count_code(r, "empty-graph"), 1u);
+    EXPECT_NE(r.to_text().find("INVALID: 1 error(s)"), std::string::npos) << r.to_text();
 }
 
 }  // namespace

@@ -46,6 +46,7 @@ ValidationReport validate(const Sam& sam, const ValidationOptions& options) {
     const auto& g = sam.graph();
 
     if (set.size() == 0) add(Severity::error, "empty-behaviour-set", "graph", "the behaviour set is empty");
+    if (sam.num_nodes() == 0) add(Severity::error, "empty-graph", "graph", "the SAM has no nodes");
 
     std::map<std::string, std::size_t> node_ids;
     for (auto v : sam.nodes()) {

@@ -35,7 +35,7 @@ struct ValidationReport {
     std::string to_text() const;
 };
 
-// Checks: duplicate behaviours within a node's heading slot, missing reverse edges and
+// Checks: an empty graph (no nodes), duplicate behaviours within a node's heading slot, missing reverse edges and
 // reverse edges with an inconsistent behaviour, empty or duplicate node/edge ids, self loops,
 // behaviours outside the behaviour set, destinations with out-degree != 1, non-finite
 // coordinates and scores, and nodes outside the image.
