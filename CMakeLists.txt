@@ -29,6 +29,9 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(lib)
 add_subdirectory(tools)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
+  add_subdirectory(eval)  # benchmarks, not run by the tests
+endif()
 
 if(SAM_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,6 @@
 #include "sam/eval/hungarian.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -18,7 +19,24 @@ std::vector<int> solve_rows_le_cols(std::size_t n, std::size_t m, CostFn a) {
     std::vector<double> u(n + 1, 0.0), v(m + 1, 0.0), minv(m + 1);
     std::vector<std::size_t> p(m + 1, 0), way(m + 1, 0);
     std::vector<char> used(m + 1);
+    // Start (as Jonker-Volgenant do) from row reduction and a greedy matching on the zero
+    // reduced costs: feasible potentials with tight matched pairs, so only the rows left over
+    // need augmenting paths. Matrices with many ties (integer costs) would otherwise walk long
+    // zero-cost paths for every row.
+    std::vector<char> row_done(n + 1, 0);
     for (std::size_t i = 1; i <= n; ++i) {
+        double mn = inf;
+        for (std::size_t j = 1; j <= m; ++j) mn = std::min(mn, a(i - 1, j - 1));
+        u[i] = mn;
+        for (std::size_t j = 1; j <= m; ++j)
+            if (p[j] == 0 && a(i - 1, j - 1) == mn) {
+                p[j] = i;
+                row_done[i] = 1;
+                break;
+            }
+    }
+    for (std::size_t i = 1; i <= n; ++i) {
+        if (row_done[i]) continue;
         p[0] = i;
         std::size_t j0 = 0;
         std::fill(minv.begin(), minv.end(), inf);
