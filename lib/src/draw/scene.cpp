@@ -153,12 +153,16 @@ std::string xml_escape(const std::string& s) {
     return out;
 }
 
+// OpenCV's anti-aliased strokes of integer thickness t cover about t + 1 pixels; SVG strokes
+// get that width so that both outputs look alike.
+double svg_width(double w) { return thickness(w) + 1.0; }
+
 std::string stroke_attrs(const std::optional<Stroke>& s) {
     if (!s) return " stroke=\"none\"";
-    std::string out = " stroke=\"" + to_hex(s->color) + "\" stroke-width=\"" + num(s->width) + "\"";
+    std::string out = " stroke=\"" + to_hex(s->color) + "\" stroke-width=\"" + num(svg_width(s->width)) + "\"";
     if (s->dash != Dash::solid) {
         const auto [on, off] = pattern(s->dash);
-        const double w = std::max(1.0, s->width);
+        const double w = std::max(1.0, svg_width(s->width) - 1.0);
         out += " stroke-dasharray=\"" + num(std::max(1.0, on * w)) + " " + num(off * w) + "\"";
     }
     return out;
@@ -235,7 +239,8 @@ std::string render_svg(const Scene& scene) {
         out << "<image x=\"0\" y=\"0\" width=\"" << scene.width << "\" height=\"" << scene.height
             << "\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64," << base64(png) << "\"/>\n";
     }
-    out << "<g font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
+    // Scene coordinates put pixel centres on integers (OpenCV); in SVG a pixel's centre is at +0.5.
+    out << "<g transform=\"translate(0.5 0.5)\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
     const Svg s{out};
     for (const auto& shape : scene.shapes) std::visit(s, shape);
     out << "</g>\n</svg>\n";
