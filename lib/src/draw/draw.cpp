@@ -57,7 +57,9 @@ Style make_style(int width, int height, const DrawOptions& o) {
     Style s;
     // A 1000 px picture has unit 1; small maps do not shrink below 0.8 so that edges stay
     // 2 px wide and keep their colour.
-    const double u = std::max(0.8 * o.scale, std::max(width, height) / 1000.0) * o.line_scale;
+    // Zooming in (--scale) spreads the nodes apart, so lines may grow, but slower than the
+    // picture: a zoomed dense junction would otherwise fill up again.
+    const double u = std::max(0.8 * std::sqrt(o.scale), std::max(width, height) / 1000.0) * o.line_scale;
     s.unit = u;
     s.edge_w = 2.0 * u;
     s.casing = std::max(0.8, 0.9 * u);
@@ -66,7 +68,8 @@ Style make_style(int width, int height, const DrawOptions& o) {
     s.head_len = 9.5 * u;
     s.head_w = 4.6 * u;
     // Text does not follow line_scale: it has to stay legible.
-    const double tu = std::max(0.8 * o.scale, std::max(width, height) / 1000.0);
+    // Text follows the output size only: a zoomed small map gets no larger legend.
+    const double tu = std::max(0.85, std::max(width, height) / 1000.0);
     s.text = 11.0 * tu;
     s.label = 8.5 * tu;
     return s;
@@ -370,7 +373,7 @@ Scene sam_scene(const cv::Mat& map, const Sam& sam, const DrawOptions& o) {
     for (auto v : sam.nodes()) {
         const Vec2 c = at(sam.node(v).x, sam.node(v).y);
         add_node(sc, c, sam.node(v).kind, NodeLook::plain, st);
-        keep.push_back({c, 4.0});
+        keep.push_back({c, 10.0});
     }
     if (o.labels) add_labels(sc, sam, at, st);
 
@@ -476,7 +479,7 @@ Scene diff_scene(const cv::Mat& map, const Sam& pred, const Sam& gt, const eval:
         const bool matched = diff.pred_nodes[v].status == DiffStatus::matched;
         const Vec2 c = at(pred.node(v).x, pred.node(v).y);
         add_node(sc, c, pred.node(v).kind, matched ? NodeLook::matched : NodeLook::spurious, st);
-        keep.push_back({c, matched ? 4.0 : w_error_node});
+        keep.push_back({c, matched ? 10.0 : w_error_node});
         ++(pred.node(v).kind == NodeKind::destination ? dst : cp)[matched ? 0 : 2];
     }
     for (const auto& it : items)
