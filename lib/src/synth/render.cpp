@@ -158,7 +158,7 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
     for (const auto& c : w.corridors) widths.push_back(c.width);
     std::sort(widths.begin(), widths.end());
     const double approx_scale = (long_side - 2.0 * margin) / std::max(w.width, w.height);
-    const double widen = std::clamp(rng.uniform(28.0, 48.0) / (widths[widths.size() / 2] * approx_scale), 1.0, 2.2);
+    const double widen = std::clamp(rng.uniform(32.0, 52.0) / (widths[widths.size() / 2] * approx_scale), 1.0, 2.5);
     const double keep_door_p = rng.uniform(0.35, 0.8);
     const std::uint64_t world_seed = Rng::mix(seed, 13);
     Rng warp_rng(Rng::mix(seed, 12));
@@ -224,7 +224,8 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
     }
     std::vector<std::vector<Vec2>> extra_outlines;
     for (const auto& room : sw.rooms) {
-        if (room.door >= 0 || !rng.chance(0.35)) continue;
+        // Sketchers hatch big blocked areas, not every store cupboard.
+        if (room.door >= 0 || std::abs(geom::signed_area(room.poly)) < 20.0 || !rng.chance(0.4)) continue;
         auto px = raster::to_pixels(room.poly, T, true);
         cv::Mat block(size, CV_8UC1, cv::Scalar(0));
         raster::fill(block, px, cv::Scalar(255));
