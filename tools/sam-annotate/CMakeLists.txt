@@ -1,3 +1,3 @@
-add_executable(sam-annotate main.cpp commands.cpp cmd_import.cpp cmd_export.cpp cmd_validate.cpp)
-target_link_libraries(sam-annotate PRIVATE sam_cli sam_io nlohmann_json::nlohmann_json)
+add_executable(sam-annotate main.cpp commands.cpp cmd_import.cpp cmd_export.cpp cmd_validate.cpp cmd_osm.cpp)
+target_link_libraries(sam-annotate PRIVATE sam_cli sam_io sam_osm nlohmann_json::nlohmann_json)
 install(TARGETS sam-annotate)

@@ -5,6 +5,8 @@ namespace sam::annotate {
 std::unique_ptr<Command> make_import_command();
 std::unique_ptr<Command> make_export_command();
 std::unique_ptr<Command> make_validate_command();
+std::unique_ptr<Command> make_osm_command();
+std::unique_ptr<Command> make_export_geo_command();
 
 void OutputOptions::add(CLI::App& app, const char* what) {
     app.add_option("-o,--output", output, std::string(what) + " ('-' = stdout)")->capture_default_str();
@@ -16,6 +18,8 @@ std::vector<std::unique_ptr<Command>> all_commands() {
     out.push_back(make_import_command());
     out.push_back(make_export_command());
     out.push_back(make_validate_command());
+    out.push_back(make_osm_command());
+    out.push_back(make_export_geo_command());
     return out;
 }
 
