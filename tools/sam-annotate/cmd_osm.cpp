@@ -73,6 +73,10 @@ public:
         app.add_option("--arm-offset", m_build.arm_offset_m, "Distance of the arm changepoints from a junction centre, metres")
             ->check(CLI::PositiveNumber)
             ->capture_default_str();
+        app.add_option("--arm-offset-px", m_arm_px,
+                       "Arm offset in image pixels instead (converted with the image's ground resolution)")
+            ->check(CLI::PositiveNumber)
+            ->excludes("--arm-offset");
         app.add_option("--arm-fraction", m_build.arm_fraction, "Arm offset at most this fraction of the arm's road")
             ->check(CLI::Range(0.05, 0.5))
             ->capture_default_str();
@@ -103,6 +107,7 @@ public:
         cli::log(1, m_image + ": " + std::to_string(ref.width) + " x " + std::to_string(ref.height) + " px, " +
                         std::to_string(frame.metres_per_pixel()) + " m/px, CRS " + (ref.crs.size() > 40 ? "(WKT)" : ref.crs));
 
+        if (m_arm_px > 0) m_build.arm_offset_m = m_arm_px * frame.metres_per_pixel();
         osm::OsmReadOptions ro;
         if (!m_highway.empty()) ro.highways = split(m_highway, ',');
         ro.respect_oneway = m_oneway == "respect";
@@ -200,7 +205,7 @@ private:
     std::string m_osm, m_image, m_highway, m_oneway = "respect", m_dest_file, m_format = "graphml", m_junctions;
     std::vector<std::string> m_dest_args;
     bool m_named = false;
-    double m_snap = 50.0, m_bend_window = 0.0;
+    double m_snap = 50.0, m_bend_window = 0.0, m_arm_px = 0.0;
     osm::GeoReferenceOptions m_geo;
     osm::NetworkOptions m_net;
     osm::SamBuildOptions m_build;

@@ -213,8 +213,13 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
             std::vector<double> turns;
             for (std::size_t j = 0; j < arms[k].size(); ++j) {
                 if (j == i || !arms[k][j].leave) continue;
+                const double t = turn_angle_deg(a.pos.px, a.pos.py, n.pos.px, n.pos.py, arms[k][j].pos.px, arms[k][j].pos.py);
+                if (std::abs(t) >= opt.uturn_deg) {
+                    ++st.uturns;  // back along (nearly) the arriving road: not a behaviour
+                    continue;
+                }
                 exits.push_back(j);
-                turns.push_back(turn_angle_deg(a.pos.px, a.pos.py, n.pos.px, n.pos.py, arms[k][j].pos.px, arms[k][j].pos.py));
+                turns.push_back(t);
             }
             bool conflict = false;
             const auto beh = assign_behaviours(turns, opt.turn_threshold_deg, set, conflict);

@@ -98,9 +98,9 @@ struct NetworkOptions {
     // Bends: a road vertex where the direction turns by at least bend_angle_deg, measured
     // between chords of bend_window_m on each side, becomes a bend node (0 = no bends).
     double bend_angle_deg = 60.0;
-    double bend_window_m = 20.0;
+    double bend_window_m = 30.0;
     // Bends closer than this to a road's end are left to the junction there.
-    double bend_min_end_m = 20.0;
+    double bend_min_end_m = 30.0;
 };
 
 // Projects the roads into the image, clips them at the image bounds (a road leaving the
@@ -117,17 +117,20 @@ struct DestinationSpec {
 // a new T junction on the road; returns how many were added (the rest are outside the image
 // or too far from a road). A destination on the road itself gets a spur of spur_m to the side.
 std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std::vector<DestinationSpec>& dests,
-                             double max_snap_m = 50.0, double spur_m = 20.0);
+                             double max_snap_m = 50.0, double spur_m = 30.0);
 
 // ---------------------------------------------------------------- SAM
 
 struct SamBuildOptions {
     // Arm changepoints sit this far along each arm from the junction (or bend) centre,
     // clamped to arm_fraction of the arm's road length.
-    double arm_offset_m = 20.0;
+    double arm_offset_m = 30.0;
     double arm_fraction = 0.4;
     // Turns sharper than this (degrees, left or right) are turn-left / turn-right.
     double turn_threshold_deg = 45.0;
+    // Exits turning by this much or more (U-turns, e.g. onto the other carriageway of a
+    // dual carriageway) get no edge.
+    double uturn_deg = 160.0;
 };
 
 struct SamBuildStats {
@@ -135,6 +138,7 @@ struct SamBuildStats {
     std::size_t dropped_exits = 0;       // exits beyond the 3 behaviours of a heading
     std::size_t resolved_conflicts = 0;  // headings where two exits fell in one behaviour
     std::size_t oneway_roads = 0;
+    std::size_t uturns = 0;              // exits skipped as U-turns
 };
 
 // The SAM of a road network in the image's pixel coordinates, with node geo_x/geo_y in the
