@@ -435,14 +435,17 @@ TEST_P(OsmnxComparison, JunctionsMatchOsmnx) {
     EXPECT_TRUE(validate(sam, vo).valid()) << validate(sam, vo).to_text();
     const auto ours = read_points(dir / "ours.csv", "geo_x", "geo_y");
     if (!have_osmnx()) GTEST_SKIP() << "osmnx (python3-osmnx for /usr/bin/python3) missing: no comparison";
-    // osmnx works in the image CRS too (EPSG:3857 metres are not ground metres: compare
-    // there in ground metres via the scale at the latitude).
+    // osmnx works in the image CRS, where its tolerance is in CRS units; EPSG:3857 units are
+    // 1/cos(lat) ground metres, so scale its tolerance and the matching radius.
+    const double scale = e.crs == "EPSG:3857" ? 1.0 / std::cos(0.5 * (e.lat0 + e.lat1) * 3.14159265358979 / 180) : 1.0;
+    std::ostringstream ts;
+    ts.precision(10);
+    ts << tol * scale;
     const auto rr = run("/usr/bin/python3 " + q(fs::path(eval_dir()) / "osmnx_junctions.py") + " " + q(e.path) + " " + e.crs +
-                            " " + t.str() + " > " + q(dir / "osmnx.csv"),
+                            " " + ts.str() + " > " + q(dir / "osmnx.csv"),
                         dir);
     ASSERT_EQ(rr.code, 0) << rr.err;
     const auto ref = read_points(dir / "osmnx.csv", "x", "y");
-    const double scale = e.crs == "EPSG:3857" ? 1.0 / std::cos(0.5 * (e.lat0 + e.lat1) * 3.14159265358979 / 180) : 1.0;
     double maxd = 0;
     const std::size_t m = match(ours, ref, 3.0 * scale, &maxd);
     const double frac = ref.empty() ? 1.0 : static_cast<double>(m) / static_cast<double>(ref.size());
