@@ -591,3 +591,34 @@ TEST(OsmInput, BadInputIsAClearErrorWithExitOne) {
     expect_error(q(dir / "nope.osm") + " " + q(dir / "grid.tif"), "no such file");
     expect_error(osm + " " + q(dir / "nope.tif"), "no such file");
 }
+
+TEST(OsmSam, NamedDestinationsAndWaypointsOnOakland) {
+    if (!fs::exists(kOakland)) GTEST_SKIP() << "python-osmnx-doc not installed";
+    const fs::path dir = temp_dir();
+    const auto g = grid_for(-122.3144, 37.8040, -122.2907, 37.8176, "EPSG:32610", 1.0);
+    osm::write_blank_geotiff((dir / "grid.tif").string(), g);
+    const auto r = run(tool() + " osm " + q(kOakland) + " " + q(dir / "grid.tif") + " --named-destinations -o " +
+                           q(dir / "sam.graphml"),
+                       dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Sam sam = io::read_graphml((dir / "sam.graphml").string());
+    ValidationOptions vo;
+    vo.missing_reverse_is_error = false;
+    const auto report = validate(sam, vo);
+    EXPECT_TRUE(report.valid()) << report.to_text();
+    std::size_t named = 0, waypoints = 0;
+    for (NodeId v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (n.extra.count("name")) {
+            ++named;
+            EXPECT_EQ(n.kind, NodeKind::destination);
+            EXPECT_EQ(boost::out_degree(v, sam.graph()), 1u) << n.id;
+        }
+        if (n.extra.count("osm_role") && n.extra.at("osm_role") == "waypoint") {
+            ++waypoints;
+            EXPECT_EQ(n.kind, NodeKind::changepoint);
+        }
+    }
+    EXPECT_GE(named, 10u);     // 17 of the 22 named features lie within 50 m of a road
+    EXPECT_GE(waypoints, 1u);  // the curved roads in the south
+}

@@ -88,6 +88,10 @@ public:
             ->capture_default_str();
         app.add_option("--bend-window", m_bend_window, "Chord length on each side of a bend vertex, metres (default: arm offset)")
             ->check(CLI::PositiveNumber);
+        app.add_option("--max-deviation", m_net.max_deviation_m,
+                       "Split roads straying farther than this (metres) from their straight edge by waypoints; 0 = never")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
         app.add_option("--destination", m_dest_args, "Destination LON,LAT[,NAME] (repeatable)");
         app.add_option("--destinations", m_dest_file, "File of destinations, one LON,LAT[,NAME] a line ('#' comments)");
         app.add_flag("--named-destinations", m_named, "Add named OSM features (amenities, buildings, ...) as destinations");
@@ -144,7 +148,7 @@ public:
         const std::size_t added = osm::add_destinations(net, frame, dests, m_snap, m_build.arm_offset_m);
         if (added < dests.size())
             cli::log(0, std::to_string(dests.size() - added) + " of " + std::to_string(dests.size()) +
-                            " destinations lie outside the image or farther than " + std::to_string(m_snap) + " m from a road");
+                            " destinations lie outside the image or farther than " + io::format_double(m_snap) + " m from a road");
         if (!m_junctions.empty()) write_junctions(net, frame);
 
         osm::SamBuildStats st;
@@ -160,7 +164,8 @@ public:
                                          {"arm_fraction", m_build.arm_fraction},
                                          {"turn_threshold_deg", m_build.turn_threshold_deg},
                                          {"bend_angle_deg", m_net.bend_angle_deg},
-                                         {"bend_window_m", m_net.bend_window_m}};
+                                         {"bend_window_m", m_net.bend_window_m},
+                                         {"max_deviation_m", m_net.max_deviation_m}};
         sam.props().provenance.parameters = params.dump();
 
         ValidationOptions vo;
@@ -172,7 +177,7 @@ public:
         else if (m_format == "osmnx") write_text(osm::to_osmnx_graphml(sam), m_out);
         else write_text(osm::to_geojson(sam), m_out);
         cli::log(0, std::to_string(sam.num_nodes()) + " nodes, " + std::to_string(sam.num_edges()) + " edges from " +
-                        std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " +
+                        std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " + std::to_string(st.waypoints) + " waypoints, " +
                         std::to_string(st.dead_ends) + " dead ends, " + std::to_string(st.boundary) + " boundary nodes, " +
                         std::to_string(added) + " destinations; " + std::to_string(st.oneway_roads) + " one-way roads" +
                         (st.dropped_exits ? ", " + std::to_string(st.dropped_exits) + " exits dropped (more than 3 per heading)" : ""));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -154,7 +155,9 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
         // One road end expected; the node's out-degree decides its kind (destinations have 1).
         std::size_t out = 0;
         for (const auto& arm : arms[k]) out += arm.leave;
-        const bool dest = out == 1;
+        // A waypoint on a one-way road has out-degree 1 too, but is no destination.
+        const bool dest = out == 1 && n.kind != RoadNodeKind::waypoint;
+        if (n.kind == RoadNodeKind::waypoint) ++st.waypoints;
         if (n.kind == RoadNodeKind::dead_end) ++st.dead_ends;
         if (n.kind == RoadNodeKind::boundary) ++st.boundary;
         if (n.kind == RoadNodeKind::destination) ++st.destinations;
@@ -179,15 +182,18 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
         sam.add_edge(a, b, std::move(ep));
     };
 
+    // The arm of road r at its from (or to) end.
+    auto end_arm = [&](std::size_t r, bool at_from) -> const Arm& {
+        const Road& road = net.roads[r];
+        for (const auto& arm : arms[static_cast<std::size_t>(at_from ? road.from : road.to)])
+            if (arm.road == r && arm.at_from == at_from) return arm;
+        throw std::logic_error("road end without an arm");
+    };
     // Go-forward edges along each road, between the nodes at its two ends.
     for (std::size_t r = 0; r < net.roads.size(); ++r) {
         const Road& road = net.roads[r];
-        const Arm* a = nullptr;
-        const Arm* b = nullptr;
-        for (const auto& arm : arms[static_cast<std::size_t>(road.from)])
-            if (arm.road == r && arm.at_from) a = &arm;
-        for (const auto& arm : arms[static_cast<std::size_t>(road.to)])
-            if (arm.road == r && !arm.at_from) b = &arm;
+        const Arm* a = &end_arm(r, true);
+        const Arm* b = &end_arm(r, false);
         if (a->sam_node == b->sam_node) continue;
         const double len = std::abs(b->along - a->along);
         // The heading at an arm node travelling away from its cluster is the opposite of the
@@ -195,6 +201,16 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
         auto slot_away = [&](const Arm& arm, const Arm& to, int key) {
             const auto& n = net.nodes[static_cast<std::size_t>(key)];
             if (is_cluster(n.kind)) return slot_of(arm.pos.px - n.pos.px, arm.pos.py - n.pos.py);
+            if (n.kind == RoadNodeKind::waypoint && arms[static_cast<std::size_t>(key)].size() == 2) {
+                // Two headings along the road: the tangent through the waypoint and its opposite.
+                const auto& al = arms[static_cast<std::size_t>(key)];
+                const Arm& other = &al[0] == &arm ? al[1] : al[0];
+                const Arm& far = end_arm(other.road, !other.at_from);
+                const double ux = to.pos.px - arm.pos.px, uy = to.pos.py - arm.pos.py;
+                const double vx = far.pos.px - arm.pos.px, vy = far.pos.py - arm.pos.py;
+                const double lu = std::hypot(ux, uy), lv = std::hypot(vx, vy);
+                if (lu > 0 && lv > 0) return slot_of(ux / lu - vx / lv, uy / lu - vy / lv);
+            }
             return slot_of(to.pos.px - arm.pos.px, to.pos.py - arm.pos.py);
         };
         if (road.forward) edge(a->sam_node, b->sam_node, fwd, slot_away(*a, *b, road.from), road.osmid, len);

@@ -194,6 +194,63 @@ void split_bends(RoadNetwork& net, const NetworkOptions& opt) {
     net.roads = std::move(out);
 }
 
+// Distance of p from the segment a-b, metres.
+double seg_dist(const GeoPoint& p, const GeoPoint& a, const GeoPoint& b) {
+    const double dx = b.mx - a.mx, dy = b.my - a.my, l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((p.mx - a.mx) * dx + (p.my - a.my) * dy) / l2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    return std::hypot(a.mx + t * dx - p.mx, a.my + t * dy - p.my);
+}
+
+// Douglas-Peucker: the vertices (indices into line) where waypoints go.
+void curve_splits(const std::vector<GeoPoint>& line, std::size_t i0, std::size_t i1, double max_dev,
+                  std::vector<std::size_t>& out) {
+    if (i1 <= i0 + 1) return;
+    double worst = 0;
+    std::size_t wi = i0;
+    for (std::size_t i = i0 + 1; i < i1; ++i) {
+        const double d = seg_dist(line[i], line[i0], line[i1]);
+        if (d > worst) {
+            worst = d;
+            wi = i;
+        }
+    }
+    if (worst <= max_dev) return;
+    curve_splits(line, i0, wi, max_dev, out);
+    out.push_back(wi);
+    curve_splits(line, wi, i1, max_dev, out);
+}
+
+void split_curves(RoadNetwork& net, const NetworkOptions& opt) {
+    if (opt.max_deviation_m <= 0) return;
+    std::vector<Road> out;
+    for (auto& road : net.roads) {
+        std::vector<std::size_t> cuts;
+        curve_splits(road.line, 0, road.line.size() - 1, opt.max_deviation_m, cuts);
+        std::size_t start = 0;
+        int from = road.from;
+        for (std::size_t k = 0; k <= cuts.size(); ++k) {
+            const std::size_t end = k < cuts.size() ? cuts[k] : road.line.size() - 1;
+            int to = road.to;
+            if (k < cuts.size()) {
+                RoadNode w;
+                w.kind = RoadNodeKind::waypoint;
+                w.pos = road.line[end];
+                to = static_cast<int>(net.nodes.size());
+                net.nodes.push_back(w);
+            }
+            Road piece = road;
+            piece.line.assign(road.line.begin() + static_cast<long>(start), road.line.begin() + static_cast<long>(end) + 1);
+            piece.from = from;
+            piece.to = to;
+            out.push_back(std::move(piece));
+            from = to;
+            start = end;
+        }
+    }
+    net.roads = std::move(out);
+}
+
 }  // namespace
 
 const char* to_string(RoadNodeKind kind) {
@@ -203,6 +260,7 @@ const char* to_string(RoadNodeKind kind) {
         case RoadNodeKind::dead_end: return "dead-end";
         case RoadNodeKind::boundary: return "boundary";
         case RoadNodeKind::destination: return "destination";
+        case RoadNodeKind::waypoint: return "waypoint";
     }
     return "?";
 }
@@ -452,6 +510,7 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
     }
     splice_pass_through(net);
     split_bends(net, opt);
+    split_curves(net, opt);
     if (net.roads.empty()) throw Error("no overlap between the OSM roads and the image: no road is left inside the image");
     return net;
 }
@@ -470,6 +529,7 @@ std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std:
         double bt = 0;
         bool found = false;
         for (std::size_t r = 0; r < net.roads.size(); ++r) {
+            if (net.roads[r].highway == "destination") continue;  // another destination's spur
             const auto& line = net.roads[r].line;
             for (std::size_t i = 0; i + 1 < line.size(); ++i) {
                 const double dx = line[i + 1].mx - line[i].mx, dy = line[i + 1].my - line[i].my;
@@ -489,6 +549,25 @@ std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std:
         if (!found) continue;
         Road road = net.roads[br];
         const GeoPoint snap = lerp(road.line[bi], road.line[bi + 1], bt);
+        // Snapped to (within a metre of) an end of the road: join that node instead of
+        // splitting the road into a piece of no length.
+        double s_along = 0;
+        for (std::size_t i = 0; i < bi; ++i) s_along += mdist(road.line[i], road.line[i + 1]);
+        s_along += mdist(road.line[bi], snap);
+        int end_node = -1;
+        if (s_along < 1.0) end_node = road.from;
+        else if (road.length_m() - s_along < 1.0) end_node = road.to;
+        if (end_node >= 0) {
+            RoadNode& en = net.nodes[static_cast<std::size_t>(end_node)];
+            if (en.kind == RoadNodeKind::dead_end || en.kind == RoadNodeKind::boundary) {
+                // A destination at a dead end (or where the road leaves the image) is that end.
+                en.kind = RoadNodeKind::destination;
+                en.name = d.name;
+                ++added;
+                continue;
+            }
+            if (en.kind == RoadNodeKind::destination) continue;  // taken by another destination
+        }
         GeoPoint dest = p;
         if (best < 1.0) {
             // On the road: put the destination beside it, to the right of the road direction.
@@ -500,6 +579,20 @@ std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std:
             if (!frame.metric_to_pixel(dest.mx, dest.my, dest.px, dest.py)) continue;
             dest.px = std::clamp(dest.px, 0.0, ref.width - 1.0);
             dest.py = std::clamp(dest.py, 0.0, ref.height - 1.0);
+        }
+        if (end_node >= 0) {
+            // Spur from the junction or bend at the road's end.
+            const int k = static_cast<int>(net.nodes.size());
+            net.nodes.push_back({RoadNodeKind::destination, dest, {}, d.name});
+            Road spur;
+            spur.from = end_node;
+            spur.to = k;
+            spur.line = {net.nodes[static_cast<std::size_t>(end_node)].pos, dest};
+            spur.name = d.name;
+            spur.highway = "destination";
+            net.roads.push_back(std::move(spur));
+            ++added;
+            continue;
         }
         const int j = static_cast<int>(net.nodes.size());
         net.nodes.push_back({RoadNodeKind::junction, snap, {}, {}});

@@ -64,7 +64,8 @@ struct GeoPoint {
     double px = 0.0, py = 0.0;  // image pixels
 };
 
-enum class RoadNodeKind { junction, bend, dead_end, boundary, destination };
+// waypoint: a single changepoint splitting a long curved road (go-forward both ways).
+enum class RoadNodeKind { junction, bend, dead_end, boundary, destination, waypoint };
 const char* to_string(RoadNodeKind kind);
 
 struct RoadNode {
@@ -101,6 +102,10 @@ struct NetworkOptions {
     double bend_window_m = 30.0;
     // Bends closer than this to a road's end are left to the junction there.
     double bend_min_end_m = 30.0;
+    // A road whose geometry strays farther than this (metres) from the straight line between
+    // its ends is split at its farthest vertex by a waypoint, recursively (Douglas-Peucker),
+    // so that straight SAM edges follow curved roads. 0 = never.
+    double max_deviation_m = 15.0;
 };
 
 // Projects the roads into the image, clips them at the image bounds (a road leaving the
@@ -134,7 +139,7 @@ struct SamBuildOptions {
 };
 
 struct SamBuildStats {
-    std::size_t junctions = 0, bends = 0, dead_ends = 0, boundary = 0, destinations = 0;
+    std::size_t junctions = 0, bends = 0, dead_ends = 0, boundary = 0, destinations = 0, waypoints = 0;
     std::size_t dropped_exits = 0;       // exits beyond the 3 behaviours of a heading
     std::size_t resolved_conflicts = 0;  // headings where two exits fell in one behaviour
     std::size_t oneway_roads = 0;
