@@ -56,7 +56,9 @@ public:
         return "Ground-truth SAM from OpenStreetMap roads (XML, .osm.bz2, PBF) and a georeferenced image";
     }
     void setup(CLI::App& app) override {
-        app.add_option("osm", m_osm, "OSM file (.osm, .osm.bz2, .osm.gz, .osm.pbf)")->required();
+        app.add_option("osm", m_osm, "OSM file (.osm, .osm.bz2, .osm.gz, .osm.pbf; '-' = stdin with --osm-format)")->required();
+        app.add_option("--osm-format", m_osm_format, "OSM format when the name does not tell (osm, osm.bz2, osm.gz, pbf)")
+            ->check(CLI::IsMember({"osm", "xml", "osm.bz2", "osm.gz", "pbf", "osm.pbf", "opl"}));
         app.add_option("image", m_image, "Georeferenced image (GeoTIFF, or any GDAL raster with a geotransform and CRS)")
             ->required();
         app.add_option("--world-file", m_geo.world_file, "World file giving the image's geotransform");
@@ -116,6 +118,7 @@ public:
         if (!m_highway.empty()) ro.highways = split(m_highway, ',');
         ro.respect_oneway = m_oneway == "respect";
         ro.named_features = m_named;
+        ro.format = m_osm_format;
         const osm::OsmData data = osm::read_osm(m_osm, ro);
         cli::log(1, m_osm + ": " + std::to_string(data.ways.size()) + " roads, " + std::to_string(data.locations.size()) +
                         " node locations");
@@ -207,7 +210,7 @@ private:
         io::write_all(m_junctions, o.str(), m_out.overwrite);
     }
 
-    std::string m_osm, m_image, m_highway, m_oneway = "respect", m_dest_file, m_format = "graphml", m_junctions;
+    std::string m_osm, m_osm_format, m_image, m_highway, m_oneway = "respect", m_dest_file, m_format = "graphml", m_junctions;
     std::vector<std::string> m_dest_args;
     bool m_named = false;
     double m_snap = 50.0, m_bend_window = 0.0, m_arm_px = 0.0;

@@ -94,16 +94,18 @@ std::vector<double> cumulative(const std::vector<GeoPoint>& line) {
 // points left by consolidation or clipping), then drops nodes without roads.
 void splice_pass_through(RoadNetwork& net) {
     std::vector<bool> dead(net.roads.size(), false);
+    // Road ends at each node, kept up to date while splicing (linear in the network size).
+    std::vector<std::vector<std::size_t>> ends_at(net.nodes.size());
+    for (std::size_t r = 0; r < net.roads.size(); ++r) {
+        ends_at[static_cast<std::size_t>(net.roads[r].from)].push_back(r);
+        ends_at[static_cast<std::size_t>(net.roads[r].to)].push_back(r);
+    }
     for (std::size_t k = 0; k < net.nodes.size(); ++k) {
         if (net.nodes[k].kind != RoadNodeKind::junction) continue;
-        std::vector<std::size_t> ends;
-        for (std::size_t r = 0; r < net.roads.size(); ++r) {
-            if (dead[r]) continue;
-            if (net.roads[r].from == static_cast<int>(k)) ends.push_back(r);
-            if (net.roads[r].to == static_cast<int>(k)) ends.push_back(r);
-        }
+        const auto& ends = ends_at[k];
         if (ends.size() != 2 || ends[0] == ends[1]) continue;
-        Road a = net.roads[ends[0]], b = net.roads[ends[1]];
+        const std::size_t ra = ends[0], rb = ends[1];
+        Road a = net.roads[ra], b = net.roads[rb];
         if (a.to != static_cast<int>(k)) reverse_road(a);
         if (b.from != static_cast<int>(k)) reverse_road(b);
         Road m = a;
@@ -112,8 +114,16 @@ void splice_pass_through(RoadNetwork& net) {
         m.forward = a.forward && b.forward;
         m.backward = a.backward && b.backward;
         if (m.name.empty()) m.name = b.name;
-        net.roads[ends[0]] = std::move(m);
-        dead[ends[1]] = true;
+        // The far end of b now belongs to the merged road ra.
+        auto& far = ends_at[static_cast<std::size_t>(b.to)];
+        for (auto& e : far)
+            if (e == rb) {
+                e = ra;
+                break;
+            }
+        net.roads[ra] = std::move(m);
+        dead[rb] = true;
+        ends_at[k].clear();
     }
     std::vector<Road> roads;
     for (std::size_t r = 0; r < net.roads.size(); ++r)

@@ -105,11 +105,14 @@ OsmData read_osm(const std::string& path, const OsmReadOptions& options) {
     if (path != "-" && !std::filesystem::exists(path)) throw IoError(path + ": no such file");
     OsmData out;
     try {
-        osmium::io::File file(path);
+        if (path == "-" && options.format.empty()) throw UsageError("reading OSM data from stdin needs its format (--osm-format)");
+        osmium::io::File file(path == "-" ? std::string() : path, options.format);
         osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
         Collector collector(out, options);
         osmium::apply(reader, collector);
         reader.close();
+    } catch (const UsageError&) {
+        throw;
     } catch (const std::system_error& e) {
         throw IoError(path + ": cannot read OSM data: " + e.what());
     } catch (const std::exception& e) {

@@ -46,13 +46,17 @@ struct OsmReadOptions {
     std::vector<std::string> highways;
     bool respect_oneway = true;    // false: every road both ways
     bool named_features = false;   // collect OsmData::features
+    // libosmium format ("osm", "osm.bz2", "pbf", ...); empty = from the file name ("-" = stdin
+    // needs one).
+    std::string format;
 };
 
 // Roads for vehicles and wheeled robots: motorway..residential (+ _link), living_street,
 // service, unclassified, road. Not footway/path/cycleway/steps/track/construction.
 std::vector<std::string> default_highway_classes();
 
-// Reads an OSM file (format from the name: .osm, .osm.bz2, .osm.gz, .pbf, .osm.pbf).
+// Reads an OSM file (format from the name: .osm, .osm.bz2, .osm.gz, .pbf, .osm.pbf, or
+// options.format; "-" = stdin).
 // Throws IoError when it cannot be opened and FormatError naming the file for truncated or
 // malformed data.
 OsmData read_osm(const std::string& path, const OsmReadOptions& options = {});
