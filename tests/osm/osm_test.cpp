@@ -622,3 +622,35 @@ TEST(OsmSam, NamedDestinationsAndWaypointsOnOakland) {
     EXPECT_GE(named, 10u);     // 17 of the 22 named features lie within 50 m of a road
     EXPECT_GE(waypoints, 1u);  // the curved roads in the south
 }
+
+TEST(OsmSam, JunctionsDoNotDependOnTheImageCrs) {
+    if (!fs::exists(kMunich)) GTEST_SKIP() << "python-osmnx-doc not installed";
+    const fs::path dir = temp_dir();
+    // The same extract on a UTM grid and on a geographic (EPSG:4326, lon/lat) grid of ~0.5 m.
+    const auto utm = grid_for(10.0682, 48.1350, 10.0710, 48.1364, "EPSG:32632", 0.5);
+    const auto geo = grid_for(10.0682, 48.1350, 10.0710, 48.1364, "EPSG:4326", 0.000006);
+    osm::write_blank_geotiff((dir / "utm.tif").string(), utm);
+    osm::write_blank_geotiff((dir / "geo.tif").string(), geo);
+    for (const char* n : {"utm", "geo"}) {
+        const auto r = run(tool() + " osm " + q(kMunich) + " " + q(dir / (std::string(n) + ".tif")) + " -o " +
+                               q(dir / (std::string(n) + ".graphml")) + " --junctions " + q(dir / (std::string(n) + ".csv")),
+                           dir);
+        ASSERT_EQ(r.code, 0) << r.err;
+    }
+    const auto a = read_points(dir / "utm.csv", "lon", "lat");
+    const auto b = read_points(dir / "geo.csv", "lon", "lat");
+    ASSERT_EQ(a.size(), b.size());
+    // Degrees -> metres at 48.1 N.
+    std::vector<std::pair<double, double>> am, bm;
+    for (const auto& p : a) am.push_back({p.first * 74400.0, p.second * 111200.0});
+    for (const auto& p : b) bm.push_back({p.first * 74400.0, p.second * 111200.0});
+    EXPECT_EQ(match(am, bm, 0.05), a.size());
+    const Sam sam = io::read_graphml((dir / "geo.graphml").string());
+    EXPECT_EQ(sam.props().crs, "EPSG:4326");
+    EXPECT_TRUE(validate(sam).valid());
+    // geo_x is the longitude (lon/lat order even for EPSG:4326).
+    for (NodeId v : sam.nodes()) {
+        EXPECT_NEAR(*sam.node(v).geo_x, 10.07, 0.01);
+        EXPECT_NEAR(*sam.node(v).geo_y, 48.136, 0.01);
+    }
+}

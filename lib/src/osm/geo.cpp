@@ -53,7 +53,9 @@ std::string label_of(const OGRSpatialReference& srs) {
     if (name && code && std::string(name) == "EPSG") {
         // Only use the code when it really means the same CRS.
         OGRSpatialReference check;
-        if (check.importFromEPSG(std::atoi(code)) == OGRERR_NONE && check.IsSame(&srs)) return std::string("EPSG:") + code;
+        const char* same_opts[] = {"IGNORE_DATA_AXIS_TO_SRS_AXIS_MAPPING=YES", nullptr};
+        if (check.importFromEPSG(std::atoi(code)) == OGRERR_NONE && check.IsSame(&srs, same_opts))
+            return std::string("EPSG:") + code;
     }
     char* wkt = nullptr;
     const char* opts[] = {"FORMAT=WKT2_2018", nullptr};
