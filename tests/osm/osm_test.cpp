@@ -654,3 +654,17 @@ TEST(OsmSam, JunctionsDoNotDependOnTheImageCrs) {
         EXPECT_NEAR(*sam.node(v).geo_y, 48.136, 0.01);
     }
 }
+
+TEST(OsmSam, OnewayIgnoredGivesEveryEdgeItsReverse) {
+    if (!fs::exists(kOakland)) GTEST_SKIP() << "python-osmnx-doc not installed";
+    const fs::path dir = temp_dir();
+    const auto g = grid_for(-122.3144, 37.8040, -122.2907, 37.8176, "EPSG:32610", 1.0);
+    osm::write_blank_geotiff((dir / "grid.tif").string(), g);
+    const auto r = run(tool() + " osm " + q(kOakland) + " " + q(dir / "grid.tif") + " --oneway ignore -o " + q(dir / "sam.graphml"), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Sam sam = io::read_graphml((dir / "sam.graphml").string());
+    ValidationOptions strict;
+    strict.inconsistent_reverse_is_error = true;  // junctions with > 3 exits drop both directions
+    const auto report = validate(sam, strict);
+    EXPECT_TRUE(report.valid()) << report.to_text();
+}

@@ -183,7 +183,7 @@ public:
                         std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " + std::to_string(st.waypoints) + " waypoints, " +
                         std::to_string(st.dead_ends) + " dead ends, " + std::to_string(st.boundary) + " boundary nodes, " +
                         std::to_string(added) + " destinations; " + std::to_string(st.oneway_roads) + " one-way roads" +
-                        (st.dropped_exits ? ", " + std::to_string(st.dropped_exits) + " exits dropped (more than 3 per heading)" : ""));
+                        (st.dropped_exits ? ", " + std::to_string(st.dropped_exits) + " exits dropped (more than 3 per heading, or their reverse was)" : ""));
         return cli::exit_ok;
     }
 

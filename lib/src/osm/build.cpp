@@ -219,9 +219,16 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
 
     // Turn edges inside each cluster: from each arm, heading towards the centre, to every
     // other arm, labelled by the turn angle arm -> centre -> other arm.
+    // An exit dropped one way (more than 3 per heading) drops its reverse too, so that every
+    // edge keeps its reverse wherever the roads allow both directions.
+    struct Planned {
+        std::size_t from, to;
+        int behaviour, slot;
+    };
     for (std::size_t k = 0; k < net.nodes.size(); ++k) {
         const auto& n = net.nodes[k];
         if (!is_cluster(n.kind)) continue;
+        std::vector<Planned> planned;
         for (std::size_t i = 0; i < arms[k].size(); ++i) {
             const Arm& a = arms[k][i];
             if (!a.arrive) continue;
@@ -246,9 +253,20 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
                     ++st.dropped_exits;
                     continue;
                 }
-                const Arm& b = arms[k][exits[e]];
-                edge(a.sam_node, b.sam_node, beh[e], slot, 0, mdist(a.pos, n.pos) + mdist(n.pos, b.pos));
+                planned.push_back({i, exits[e], beh[e], slot});
             }
+        }
+        for (const auto& p : planned) {
+            const Arm& a = arms[k][p.from];
+            const Arm& b = arms[k][p.to];
+            const bool reverse_allowed = b.arrive && a.leave;
+            bool reverse_planned = false;
+            for (const auto& q : planned) reverse_planned = reverse_planned || (q.from == p.to && q.to == p.from);
+            if (reverse_allowed && !reverse_planned) {
+                ++st.dropped_exits;
+                continue;
+            }
+            edge(a.sam_node, b.sam_node, p.behaviour, p.slot, 0, mdist(a.pos, n.pos) + mdist(n.pos, b.pos));
         }
     }
     if (stats) *stats = st;
