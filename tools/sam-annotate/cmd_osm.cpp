@@ -1,5 +1,6 @@
 // sam-annotate osm: OpenStreetMap roads + georeferenced image -> ground-truth SAM (docs/osm.md).
 // sam-annotate export-geo: any georeferenced SAM -> GeoJSON (EPSG:4326) or osmnx GraphML.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>

@@ -70,6 +70,7 @@ struct GeoPoint {
 
 // waypoint: a single changepoint splitting a long curved road (go-forward both ways).
 enum class RoadNodeKind { junction, bend, dead_end, boundary, destination, waypoint };
+// "junction", "bend", "dead-end", "boundary", "destination", "waypoint".
 const char* to_string(RoadNodeKind kind);
 
 struct RoadNode {
@@ -86,12 +87,14 @@ struct Road {
     bool backward = true;             // travel to -> from allowed
     std::int64_t osmid = 0;           // first OSM way
     std::string highway, name;
+    // Length along line, metres.
     double length_m() const;
 };
 
 struct RoadNetwork {
     std::vector<RoadNode> nodes;
     std::vector<Road> roads;
+    // Number of nodes of kind junction.
     std::size_t junction_count() const;
 };
 
