@@ -13,8 +13,8 @@
 
 #include <gtest/gtest.h>
 #include <iomanip>
-#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <osmium/builder/osm_object_builder.hpp>
 #include <osmium/io/any_input.hpp>
 #include <osmium/io/any_output.hpp>
@@ -38,8 +38,12 @@ const std::string kOsmnxData = "/usr/share/doc/python-osmnx-doc/examples/tests/i
 const std::string kMunich = kOsmnxData + "/planet_10.068,48.135_10.071,48.137.osm";
 const std::string kOakland = kOsmnxData + "/West-Oakland.osm.bz2";
 
-std::string tool() { return std::string(sam::test::tools_dir) + "/sam-annotate/sam-annotate"; }
-std::string eval_dir() { return std::string(sam::test::source_dir) + "/eval/osm"; }
+std::string tool() {
+    return std::string(sam::test::tools_dir) + "/sam-annotate/sam-annotate";
+}
+std::string eval_dir() {
+    return std::string(sam::test::source_dir) + "/eval/osm";
+}
 
 fs::path temp_dir() {
     const fs::path d = fs::path(sam::test::binary_dir) / "tests" / "osm" / "tmp" /
@@ -65,9 +69,13 @@ RunResult run(const std::string& cmd, const fs::path& dir) {
     return r;
 }
 
-bool have_osmnx() { return std::system("/usr/bin/python3 -c 'import osmnx' > /dev/null 2>&1") == 0; }
+bool have_osmnx() {
+    return std::system("/usr/bin/python3 -c 'import osmnx' > /dev/null 2>&1") == 0;
+}
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
 
 // A GeoTIFF grid in crs covering the lon/lat box with a margin, at mpp metres per pixel.
 osm::GeoReference grid_for(double lon0, double lat0, double lon1, double lat1, const std::string& crs, double res) {
@@ -92,7 +100,8 @@ osm::GeoReference grid_for(double lon0, double lat0, double lon1, double lat1, c
 }
 
 // Junctions in CSV (ours: geo_x, geo_y; osmnx script: x, y).
-std::vector<std::pair<double, double>> read_points(const fs::path& csv, const std::string& xcol, const std::string& ycol) {
+std::vector<std::pair<double, double>> read_points(const fs::path& csv, const std::string& xcol,
+                                                   const std::string& ycol) {
     std::ifstream in(csv);
     std::string header, line;
     std::getline(in, header);
@@ -143,7 +152,7 @@ std::size_t match(const std::vector<std::pair<double, double>>& a, const std::ve
 struct World {
     osm::GeoReference ref;  // 1 m/px, 500 x 550 px, centre C at pixel (250, 250)
     double cx = 360000, cy = 143000;
-    std::map<std::string, std::pair<double, double>> nodes;  // name -> metres
+    std::map<std::string, std::pair<double, double>> nodes;              // name -> metres
     std::vector<std::pair<std::vector<std::string>, std::string>> ways;  // nodes, extra tags
 
     World() {
@@ -180,9 +189,9 @@ struct World {
 // S arm ends at a T junction with east/west dead ends; E arm is a dead end.
 World cross_world() {
     World w;
-    w.nodes = {{"C", {0, 0}},       {"N1", {0, 100}},   {"B", {0, 200}},     {"BE", {150, 200}}, {"E", {200, 0}},
-               {"W", {-400, 0}},    {"S1", {0, -100}},  {"T", {0, -200}},    {"TE", {150, -200}}, {"TW", {-150, -200}},
-               {"E1", {100, 0}},    {"footA", {50, 50}}, {"footB", {50, 150}}};
+    w.nodes = {{"C", {0, 0}},    {"N1", {0, 100}},    {"B", {0, 200}},     {"BE", {150, 200}},  {"E", {200, 0}},
+               {"W", {-400, 0}}, {"S1", {0, -100}},   {"T", {0, -200}},    {"TE", {150, -200}}, {"TW", {-150, -200}},
+               {"E1", {100, 0}}, {"footA", {50, 50}}, {"footB", {50, 150}}};
     w.ways = {{{"C", "N1", "B", "BE"}, ""},
               {{"W", "C", "E1", "E"}, ""},
               {{"C", "S1", "T"}, ""},
@@ -264,14 +273,17 @@ TEST(OsmGeo, UtmRoundTripAndWorldFile) {
     // The same georeference from a PNG + world file + --crs.
     cv::Mat img(w.ref.height, w.ref.width, CV_8UC3, cv::Scalar(0, 0, 0));
     cv::imwrite((dir / "map.png").string(), img);
-    std::ofstream((dir / "map.wld").string()) << "1\n0\n0\n-1\n" << std::setprecision(12) << (w.cx - 250) << "\n" << (w.cy + 250) << "\n";
+    std::ofstream((dir / "map.wld").string()) << "1\n0\n0\n-1\n"
+                                              << std::setprecision(12) << (w.cx - 250) << "\n"
+                                              << (w.cy + 250) << "\n";
     osm::GeoReferenceOptions go;
     go.world_file = (dir / "map.wld").string();
     go.crs = "EPSG:32648";
     const auto r = osm::read_georeference((dir / "map.png").string(), go);
     EXPECT_EQ(r.crs, "EPSG:32648");
     EXPECT_EQ(r.width, w.ref.width);
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(r.geotransform[static_cast<std::size_t>(i)], w.ref.geotransform[static_cast<std::size_t>(i)], 1e-6);
+    for (int i = 0; i < 6; ++i)
+        EXPECT_NEAR(r.geotransform[static_cast<std::size_t>(i)], w.ref.geotransform[static_cast<std::size_t>(i)], 1e-6);
     // Without --crs: missing georeferencing (no CRS).
     go.crs.clear();
     EXPECT_THROW(osm::read_georeference((dir / "map.png").string(), go), sam::Error);
@@ -296,7 +308,8 @@ TEST(OsmSam, CrossWorldFollowsTheReferencePattern) {
     EXPECT_EQ(sam.count(NodeKind::destination), 5u);
     EXPECT_EQ(sam.num_edges(), 34u);
     // C is pixel (250, 250); north = up. Arm nodes 30 m = 30 px out.
-    const auto cs = nearest(sam, 250, 280), cn = nearest(sam, 250, 220), ce = nearest(sam, 280, 250), cw = nearest(sam, 220, 250);
+    const auto cs = nearest(sam, 250, 280), cn = nearest(sam, 250, 220), ce = nearest(sam, 280, 250),
+               cw = nearest(sam, 220, 250);
     ASSERT_TRUE(cs && cn && ce && cw);
     int slot = -1;
     EXPECT_EQ(behaviour_of(sam, *cs, *cw, &slot), "turn-left");
@@ -441,16 +454,16 @@ TEST_P(OsmnxComparison, JunctionsMatchOsmnx) {
     std::ostringstream ts;
     ts.precision(10);
     ts << tol * scale;
-    const auto rr = run("/usr/bin/python3 " + q(fs::path(eval_dir()) / "osmnx_junctions.py") + " " + q(e.path) + " " + e.crs +
-                            " " + ts.str() + " > " + q(dir / "osmnx.csv"),
+    const auto rr = run("/usr/bin/python3 " + q(fs::path(eval_dir()) / "osmnx_junctions.py") + " " + q(e.path) + " " +
+                            e.crs + " " + ts.str() + " > " + q(dir / "osmnx.csv"),
                         dir);
     ASSERT_EQ(rr.code, 0) << rr.err;
     const auto ref = read_points(dir / "osmnx.csv", "x", "y");
     double maxd = 0;
     const std::size_t m = match(ours, ref, 3.0 * scale, &maxd);
     const double frac = ref.empty() ? 1.0 : static_cast<double>(m) / static_cast<double>(ref.size());
-    std::cerr << "[osmnx] " << fs::path(e.path).filename().string() << " " << e.crs << " tolerance " << tol << " m: ours "
-              << ours.size() << ", osmnx " << ref.size() << ", matched within 3 m " << m << " (" << frac
+    std::cerr << "[osmnx] " << fs::path(e.path).filename().string() << " " << e.crs << " tolerance " << tol
+              << " m: ours " << ours.size() << ", osmnx " << ref.size() << ", matched within 3 m " << m << " (" << frac
               << "), max distance " << maxd / scale << " m\n";
     ASSERT_FALSE(ref.empty());
     // Bounds: counts within 10% (at least 1), >= 90% of osmnx's junctions matched within 3 m.
@@ -470,7 +483,8 @@ TEST(OsmInput, PbfAndBz2ReadLikeXml) {
     for (const char* ext : {"pbf", "osm.bz2"}) {
         osmium::io::Reader reader(kMunich);
         osmium::io::Header header = reader.header();
-        osmium::io::Writer writer((dir / (std::string("munich.") + ext)).string(), header, osmium::io::overwrite::allow);
+        osmium::io::Writer writer((dir / (std::string("munich.") + ext)).string(), header,
+                                  osmium::io::overwrite::allow);
         while (osmium::memory::Buffer buffer = reader.read()) writer(std::move(buffer));
         writer.close();
         reader.close();
@@ -485,7 +499,8 @@ TEST(OsmInput, PbfAndBz2ReadLikeXml) {
     auto g = grid_for(10.0682, 48.1350, 10.0710, 48.1364, "EPSG:32632", 0.5);
     osm::write_blank_geotiff((dir / "grid.tif").string(), g);
     const auto a = run(tool() + " osm " + q(kMunich) + " " + q(dir / "grid.tif") + " -o " + q(dir / "a.graphml"), dir);
-    const auto b = run(tool() + " osm " + q(dir / "munich.pbf") + " " + q(dir / "grid.tif") + " -o " + q(dir / "b.graphml"), dir);
+    const auto b =
+        run(tool() + " osm " + q(dir / "munich.pbf") + " " + q(dir / "grid.tif") + " -o " + q(dir / "b.graphml"), dir);
     ASSERT_EQ(a.code, 0) << a.err;
     ASSERT_EQ(b.code, 0) << b.err;
     // Same SAM apart from the provenance naming the input file.
@@ -517,14 +532,16 @@ TEST(OsmExport, GeoJsonInLonLatAndOgrReadsIt) {
     const auto o = run("/usr/bin/ogrinfo -ro -al -so " + q(gj) + " > " + q(f.dir / "ogrinfo.txt"), f.dir);
     ASSERT_EQ(o.code, 0) << o.err;
     const std::string info = io::read_all((f.dir / "ogrinfo.txt").string());
-    EXPECT_NE(info.find("Feature Count: " + std::to_string(sam.num_nodes() + sam.num_edges())), std::string::npos) << info;
+    EXPECT_NE(info.find("Feature Count: " + std::to_string(sam.num_nodes() + sam.num_edges())), std::string::npos)
+        << info;
     EXPECT_NE(info.find("WGS 84"), std::string::npos) << info;
 }
 
 TEST(OsmExport, OsmnxLoadsTheGraphml) {
     const World w = cross_world();
     const auto f = write_cross(w);
-    const fs::path out = f.dir / "cross_osmnx.graphml", out2 = f.dir / "via_export.graphml", sam_path = f.dir / "s.graphml";
+    const fs::path out = f.dir / "cross_osmnx.graphml", out2 = f.dir / "via_export.graphml",
+                   sam_path = f.dir / "s.graphml";
     ASSERT_EQ(run(tool() + " osm " + q(f.osm) + " " + q(f.tif) + " --format osmnx -o " + q(out), f.dir).code, 0);
     ASSERT_EQ(run(tool() + " osm " + q(f.osm) + " " + q(f.tif) + " -o " + q(sam_path), f.dir).code, 0);
     ASSERT_EQ(run(tool() + " export-geo --format osmnx " + q(sam_path) + " -o " + q(out2), f.dir).code, 0);
@@ -542,7 +559,8 @@ TEST(OsmExport, OsmnxLoadsTheGraphml) {
         "P = ox.project_graph(G, to_crs='EPSG:4326')\n"
         "print(len(G.nodes), len(G.edges))\n";
     io::write_all((f.dir / "load.py").string(), py);
-    const auto r = run("/usr/bin/python3 " + q(f.dir / "load.py") + " " + q(out) + " > " + q(f.dir / "counts.txt"), f.dir);
+    const auto r =
+        run("/usr/bin/python3 " + q(f.dir / "load.py") + " " + q(out) + " > " + q(f.dir / "counts.txt"), f.dir);
     ASSERT_EQ(r.code, 0) << r.err;
     const Sam sam = io::read_graphml(sam_path.string());
     EXPECT_EQ(io::read_all((f.dir / "counts.txt").string()),
@@ -632,9 +650,10 @@ TEST(OsmSam, JunctionsDoNotDependOnTheImageCrs) {
     osm::write_blank_geotiff((dir / "utm.tif").string(), utm);
     osm::write_blank_geotiff((dir / "geo.tif").string(), geo);
     for (const char* n : {"utm", "geo"}) {
-        const auto r = run(tool() + " osm " + q(kMunich) + " " + q(dir / (std::string(n) + ".tif")) + " -o " +
-                               q(dir / (std::string(n) + ".graphml")) + " --junctions " + q(dir / (std::string(n) + ".csv")),
-                           dir);
+        const auto r =
+            run(tool() + " osm " + q(kMunich) + " " + q(dir / (std::string(n) + ".tif")) + " -o " +
+                    q(dir / (std::string(n) + ".graphml")) + " --junctions " + q(dir / (std::string(n) + ".csv")),
+                dir);
         ASSERT_EQ(r.code, 0) << r.err;
     }
     const auto a = read_points(dir / "utm.csv", "lon", "lat");
@@ -660,7 +679,9 @@ TEST(OsmSam, OnewayIgnoredGivesEveryEdgeItsReverse) {
     const fs::path dir = temp_dir();
     const auto g = grid_for(-122.3144, 37.8040, -122.2907, 37.8176, "EPSG:32610", 1.0);
     osm::write_blank_geotiff((dir / "grid.tif").string(), g);
-    const auto r = run(tool() + " osm " + q(kOakland) + " " + q(dir / "grid.tif") + " --oneway ignore -o " + q(dir / "sam.graphml"), dir);
+    const auto r = run(
+        tool() + " osm " + q(kOakland) + " " + q(dir / "grid.tif") + " --oneway ignore -o " + q(dir / "sam.graphml"),
+        dir);
     ASSERT_EQ(r.code, 0) << r.err;
     const Sam sam = io::read_graphml((dir / "sam.graphml").string());
     ValidationOptions strict;

@@ -44,11 +44,14 @@ osm::DestinationSpec parse_destination(const std::string& text, const std::strin
     d.lon = parse_coord(parts[0], where);
     d.lat = parse_coord(parts[1], where);
     for (std::size_t i = 2; i < parts.size(); ++i) d.name += (i > 2 ? "," : "") + parts[i];
-    if (d.lat < -90 || d.lat > 90 || d.lon < -180 || d.lon > 180) throw UsageError(where + ": coordinates out of range: '" + text + "'");
+    if (d.lat < -90 || d.lat > 90 || d.lon < -180 || d.lon > 180)
+        throw UsageError(where + ": coordinates out of range: '" + text + "'");
     return d;
 }
 
-void write_text(const std::string& text, const OutputOptions& out) { io::write_all(out.output, text, out.overwrite); }
+void write_text(const std::string& text, const OutputOptions& out) {
+    io::write_all(out.output, text, out.overwrite);
+}
 
 class OsmCommand : public Command {
 public:
@@ -57,10 +60,13 @@ public:
         return "Ground-truth SAM from OpenStreetMap roads (XML, .osm.bz2, PBF) and a georeferenced image";
     }
     void setup(CLI::App& app) override {
-        app.add_option("osm", m_osm, "OSM file (.osm, .osm.bz2, .osm.gz, .osm.pbf; '-' = stdin with --osm-format)")->required();
-        app.add_option("--osm-format", m_osm_format, "OSM format when the name does not tell (osm, osm.bz2, osm.gz, pbf)")
+        app.add_option("osm", m_osm, "OSM file (.osm, .osm.bz2, .osm.gz, .osm.pbf; '-' = stdin with --osm-format)")
+            ->required();
+        app.add_option("--osm-format", m_osm_format,
+                       "OSM format when the name does not tell (osm, osm.bz2, osm.gz, pbf)")
             ->check(CLI::IsMember({"osm", "xml", "osm.bz2", "osm.gz", "pbf", "osm.pbf", "opl"}));
-        app.add_option("image", m_image, "Georeferenced image (GeoTIFF, or any GDAL raster with a geotransform and CRS)")
+        app.add_option("image", m_image,
+                       "Georeferenced image (GeoTIFF, or any GDAL raster with a geotransform and CRS)")
             ->required();
         app.add_option("--world-file", m_geo.world_file, "World file giving the image's geotransform");
         app.add_option("--crs", m_geo.crs, "CRS of the image when it has none (EPSG:n, WKT or PROJ)");
@@ -73,7 +79,8 @@ public:
         app.add_option("--tolerance", m_net.tolerance_m, "Junction consolidation radius in metres (as osmnx)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--arm-offset", m_build.arm_offset_m, "Distance of the arm changepoints from a junction centre, metres")
+        app.add_option("--arm-offset", m_build.arm_offset_m,
+                       "Distance of the arm changepoints from a junction centre, metres")
             ->check(CLI::PositiveNumber)
             ->capture_default_str();
         app.add_option("--arm-offset-px", m_arm_px,
@@ -83,21 +90,26 @@ public:
         app.add_option("--arm-fraction", m_build.arm_fraction, "Arm offset at most this fraction of the arm's road")
             ->check(CLI::Range(0.05, 0.5))
             ->capture_default_str();
-        app.add_option("--turn-threshold", m_build.turn_threshold_deg, "Turns sharper than this (degrees) are turn-left/right")
+        app.add_option("--turn-threshold", m_build.turn_threshold_deg,
+                       "Turns sharper than this (degrees) are turn-left/right")
             ->check(CLI::Range(1.0, 89.0))
             ->capture_default_str();
-        app.add_option("--bend-angle", m_net.bend_angle_deg, "Road bends at least this sharp (degrees) get changepoints; 0 = none")
+        app.add_option("--bend-angle", m_net.bend_angle_deg,
+                       "Road bends at least this sharp (degrees) get changepoints; 0 = none")
             ->check(CLI::Range(0.0, 180.0))
             ->capture_default_str();
-        app.add_option("--bend-window", m_bend_window, "Chord length on each side of a bend vertex, metres (default: arm offset)")
+        app.add_option("--bend-window", m_bend_window,
+                       "Chord length on each side of a bend vertex, metres (default: arm offset)")
             ->check(CLI::PositiveNumber);
-        app.add_option("--max-deviation", m_net.max_deviation_m,
-                       "Split roads straying farther than this (metres) from their straight edge by waypoints; 0 = never")
+        app.add_option(
+               "--max-deviation", m_net.max_deviation_m,
+               "Split roads straying farther than this (metres) from their straight edge by waypoints; 0 = never")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option("--destination", m_dest_args, "Destination LON,LAT[,NAME] (repeatable)");
         app.add_option("--destinations", m_dest_file, "File of destinations, one LON,LAT[,NAME] a line ('#' comments)");
-        app.add_flag("--named-destinations", m_named, "Add named OSM features (amenities, buildings, ...) as destinations");
+        app.add_flag("--named-destinations", m_named,
+                     "Add named OSM features (amenities, buildings, ...) as destinations");
         app.add_option("--snap", m_snap, "Destinations farther than this from a road (metres) are skipped")
             ->check(CLI::PositiveNumber)
             ->capture_default_str();
@@ -112,7 +124,8 @@ public:
         const osm::GeoReference ref = osm::read_georeference(m_image, m_geo);
         const osm::GeoFrame frame(ref);
         cli::log(1, m_image + ": " + std::to_string(ref.width) + " x " + std::to_string(ref.height) + " px, " +
-                        std::to_string(frame.metres_per_pixel()) + " m/px, CRS " + (ref.crs.size() > 40 ? "(WKT)" : ref.crs));
+                        std::to_string(frame.metres_per_pixel()) + " m/px, CRS " +
+                        (ref.crs.size() > 40 ? "(WKT)" : ref.crs));
 
         if (m_arm_px > 0) m_build.arm_offset_m = m_arm_px * frame.metres_per_pixel();
         osm::OsmReadOptions ro;
@@ -121,8 +134,8 @@ public:
         ro.named_features = m_named;
         ro.format = m_osm_format;
         const osm::OsmData data = osm::read_osm(m_osm, ro);
-        cli::log(1, m_osm + ": " + std::to_string(data.ways.size()) + " roads, " + std::to_string(data.locations.size()) +
-                        " node locations");
+        cli::log(1, m_osm + ": " + std::to_string(data.ways.size()) + " roads, " +
+                        std::to_string(data.locations.size()) + " node locations");
         if (data.missing_node_refs > 0)
             cli::log(0, m_osm + ": " + std::to_string(data.missing_node_refs) +
                             " road node references have no location in the file (roads broken there)");
@@ -152,7 +165,8 @@ public:
         const std::size_t added = osm::add_destinations(net, frame, dests, m_snap, m_build.arm_offset_m);
         if (added < dests.size())
             cli::log(0, std::to_string(dests.size() - added) + " of " + std::to_string(dests.size()) +
-                            " destinations lie outside the image or farther than " + io::format_double(m_snap) + " m from a road");
+                            " destinations lie outside the image or farther than " + io::format_double(m_snap) +
+                            " m from a road");
         if (!m_junctions.empty()) write_junctions(net, frame);
 
         osm::SamBuildStats st;
@@ -177,14 +191,20 @@ public:
         const auto report = validate(sam, vo);
         if (!report.valid()) throw Error("the generated SAM is invalid (a bug):\n" + report.to_text());
 
-        if (m_format == "graphml") io::write_graphml(sam, m_out.output, m_out.overwrite);
-        else if (m_format == "osmnx") write_text(osm::to_osmnx_graphml(sam), m_out);
-        else write_text(osm::to_geojson(sam), m_out);
+        if (m_format == "graphml")
+            io::write_graphml(sam, m_out.output, m_out.overwrite);
+        else if (m_format == "osmnx")
+            write_text(osm::to_osmnx_graphml(sam), m_out);
+        else
+            write_text(osm::to_geojson(sam), m_out);
         cli::log(0, std::to_string(sam.num_nodes()) + " nodes, " + std::to_string(sam.num_edges()) + " edges from " +
-                        std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " + std::to_string(st.waypoints) + " waypoints, " +
-                        std::to_string(st.dead_ends) + " dead ends, " + std::to_string(st.boundary) + " boundary nodes, " +
-                        std::to_string(added) + " destinations; " + std::to_string(st.oneway_roads) + " one-way roads" +
-                        (st.dropped_exits ? ", " + std::to_string(st.dropped_exits) + " exits dropped (more than 3 per heading, or their reverse was)" : ""));
+                        std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " +
+                        std::to_string(st.waypoints) + " waypoints, " + std::to_string(st.dead_ends) + " dead ends, " +
+                        std::to_string(st.boundary) + " boundary nodes, " + std::to_string(added) + " destinations; " +
+                        std::to_string(st.oneway_roads) + " one-way roads" +
+                        (st.dropped_exits ? ", " + std::to_string(st.dropped_exits) +
+                                                " exits dropped (more than 3 per heading, or their reverse was)"
+                                          : ""));
         return cli::exit_ok;
     }
 
@@ -204,14 +224,16 @@ private:
             double x = 0, y = 0, lon = 0, lat = 0;
             frame.pixel_to_crs(n.pos.px, n.pos.py, x, y);
             frame.crs_to_lonlat(x, y, lon, lat);
-            o << k << ',' << arms[k] << ',' << x << ',' << y << ',' << n.pos.px << ',' << n.pos.py << ',' << lon << ',' << lat << ',';
+            o << k << ',' << arms[k] << ',' << x << ',' << y << ',' << n.pos.px << ',' << n.pos.py << ',' << lon << ','
+              << lat << ',';
             for (std::size_t i = 0; i < n.osm_nodes.size(); ++i) o << (i ? " " : "") << n.osm_nodes[i];
             o << '\n';
         }
         io::write_all(m_junctions, o.str(), m_out.overwrite);
     }
 
-    std::string m_osm, m_osm_format, m_image, m_highway, m_oneway = "respect", m_dest_file, m_format = "graphml", m_junctions;
+    std::string m_osm, m_osm_format, m_image, m_highway, m_oneway = "respect", m_dest_file, m_format = "graphml",
+                                                         m_junctions;
     std::vector<std::string> m_dest_args;
     bool m_named = false;
     double m_snap = 50.0, m_bend_window = 0.0, m_arm_px = 0.0;
@@ -253,7 +275,11 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Command> make_osm_command() { return std::make_unique<OsmCommand>(); }
-std::unique_ptr<Command> make_export_geo_command() { return std::make_unique<ExportGeoCommand>(); }
+std::unique_ptr<Command> make_osm_command() {
+    return std::make_unique<OsmCommand>();
+}
+std::unique_ptr<Command> make_export_geo_command() {
+    return std::make_unique<ExportGeoCommand>();
+}
 
 }  // namespace sam::annotate

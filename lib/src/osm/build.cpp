@@ -3,8 +3,8 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -14,7 +14,9 @@
 namespace sam::osm {
 namespace {
 
-double mdist(const GeoPoint& a, const GeoPoint& b) { return std::hypot(a.mx - b.mx, a.my - b.my); }
+double mdist(const GeoPoint& a, const GeoPoint& b) {
+    return std::hypot(a.mx - b.mx, a.my - b.my);
+}
 
 GeoPoint point_at(const std::vector<GeoPoint>& line, double s) {
     if (s <= 0) return line.front();
@@ -24,7 +26,8 @@ GeoPoint point_at(const std::vector<GeoPoint>& line, double s) {
             const double t = s / d;
             const auto& a = line[i - 1];
             const auto& b = line[i];
-            return {a.mx + t * (b.mx - a.mx), a.my + t * (b.my - a.my), a.px + t * (b.px - a.px), a.py + t * (b.py - a.py)};
+            return {a.mx + t * (b.mx - a.mx), a.my + t * (b.my - a.my), a.px + t * (b.px - a.px),
+                    a.py + t * (b.py - a.py)};
         }
         s -= d;
     }
@@ -40,12 +43,14 @@ int slot_of(double dx, double dy) {
     return dx > 0 ? 0 : 1;
 }
 
-bool is_cluster(RoadNodeKind k) { return k == RoadNodeKind::junction || k == RoadNodeKind::bend; }
+bool is_cluster(RoadNodeKind k) {
+    return k == RoadNodeKind::junction || k == RoadNodeKind::bend;
+}
 
 struct Arm {
     std::size_t road;
-    bool at_from;        // the arm is the road's from end
-    NodeId sam_node{};   // arm changepoint (clusters) or the node itself
+    bool at_from;       // the arm is the road's from end
+    NodeId sam_node{};  // arm changepoint (clusters) or the node itself
     GeoPoint pos;
     double along = 0.0;  // arc length of pos from the road's from end, metres
     bool arrive = true;  // travel along the road towards the cluster allowed
@@ -136,7 +141,8 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
         const Road& road = net.roads[r];
         st.oneway_roads += !(road.forward && road.backward);
         arms[static_cast<std::size_t>(road.from)].push_back({r, true, {}, {}, 0.0, road.backward, road.forward});
-        arms[static_cast<std::size_t>(road.to)].push_back({r, false, {}, {}, road.length_m(), road.forward, road.backward});
+        arms[static_cast<std::size_t>(road.to)].push_back(
+            {r, false, {}, {}, road.length_m(), road.forward, road.backward});
     }
     for (std::size_t k = 0; k < net.nodes.size(); ++k) {
         const auto& n = net.nodes[k];
@@ -236,7 +242,8 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
             std::vector<double> turns;
             for (std::size_t j = 0; j < arms[k].size(); ++j) {
                 if (j == i || !arms[k][j].leave) continue;
-                const double t = turn_angle_deg(a.pos.px, a.pos.py, n.pos.px, n.pos.py, arms[k][j].pos.px, arms[k][j].pos.py);
+                const double t =
+                    turn_angle_deg(a.pos.px, a.pos.py, n.pos.px, n.pos.py, arms[k][j].pos.px, arms[k][j].pos.py);
                 if (std::abs(t) >= opt.uturn_deg) {
                     ++st.uturns;  // back along (nearly) the arriving road: not a behaviour
                     continue;

@@ -28,11 +28,20 @@ std::string xml_escape(const std::string& s) {
     std::string o;
     for (char c : s) {
         switch (c) {
-            case '&': o += "&amp;"; break;
-            case '<': o += "&lt;"; break;
-            case '>': o += "&gt;"; break;
-            case '"': o += "&quot;"; break;
-            default: o += c;
+            case '&':
+                o += "&amp;";
+                break;
+            case '<':
+                o += "&lt;";
+                break;
+            case '>':
+                o += "&gt;";
+                break;
+            case '"':
+                o += "&quot;";
+                break;
+            default:
+                o += c;
         }
     }
     return o;
@@ -66,7 +75,8 @@ std::string to_geojson(const Sam& sam) {
                    {"id", ep.id},
                    {"source", sam.node(s).id},
                    {"target", sam.node(t).id},
-                   {"behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour) : std::to_string(ep.behaviour)},
+                   {"behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour)
+                                                                         : std::to_string(ep.behaviour)},
                    {"slot", ep.slot}};
         for (const auto& [k, val] : ep.extra) props[k] = val;
         features.push_back(
@@ -86,18 +96,25 @@ std::string to_osmnx_graphml(const Sam& sam) {
     o << "<?xml version='1.0' encoding='utf-8'?>\n"
          "<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\" "
          "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-         "xsi:schemaLocation=\"http://graphml.graphdrawing.org/xmlns http://graphml.graphdrawing.org/xmlns/1.0/graphml.xsd\">\n";
+         "xsi:schemaLocation=\"http://graphml.graphdrawing.org/xmlns "
+         "http://graphml.graphdrawing.org/xmlns/1.0/graphml.xsd\">\n";
     // osmnx writes every attribute as a string and converts known ones on load.
-    const char* graph_keys[] = {"crs", "created_with", "sam_image", "sam_image_width", "sam_image_height", "sam_geotransform",
-                                "sam_behaviours"};
+    const char* graph_keys[] = {
+        "crs",           "created_with", "sam_image", "sam_image_width", "sam_image_height", "sam_geotransform",
+        "sam_behaviours"};
     const char* node_keys[] = {"y", "x", "osmid", "street_count", "sam_id", "sam_kind", "sam_px", "sam_py"};
     const char* edge_keys[] = {"osmid", "length", "oneway", "sam_id", "sam_behaviour", "sam_slot"};
-    for (const char* k : graph_keys) o << "  <key id=\"" << k << "\" for=\"graph\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
-    for (const char* k : node_keys) o << "  <key id=\"" << k << "\" for=\"node\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
-    for (const char* k : edge_keys) o << "  <key id=\"e_" << k << "\" for=\"edge\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
+    for (const char* k : graph_keys)
+        o << "  <key id=\"" << k << "\" for=\"graph\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
+    for (const char* k : node_keys)
+        o << "  <key id=\"" << k << "\" for=\"node\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
+    for (const char* k : edge_keys)
+        o << "  <key id=\"e_" << k << "\" for=\"edge\" attr.name=\"" << k << "\" attr.type=\"string\" />\n";
     o << "  <graph edgedefault=\"directed\">\n";
     const auto& gp = sam.props();
-    auto gdata = [&](const char* k, const std::string& v) { o << "    <data key=\"" << k << "\">" << xml_escape(v) << "</data>\n"; };
+    auto gdata = [&](const char* k, const std::string& v) {
+        o << "    <data key=\"" << k << "\">" << xml_escape(v) << "</data>\n";
+    };
     gdata("crs", ref.crs);
     gdata("created_with", "sam-annotate");
     gdata("sam_image", gp.image);
@@ -116,7 +133,9 @@ std::string to_osmnx_graphml(const Sam& sam) {
         for (auto [e, end] = boost::out_edges(v, g); e != end; ++e) nb.insert(boost::target(*e, g));
         for (auto [e, end] = boost::in_edges(v, g); e != end; ++e) nb.insert(boost::source(*e, g));
         o << "    <node id=\"" << v << "\">\n";
-        auto nd = [&](const char* k, const std::string& val) { o << "      <data key=\"" << k << "\">" << xml_escape(val) << "</data>\n"; };
+        auto nd = [&](const char* k, const std::string& val) {
+            o << "      <data key=\"" << k << "\">" << xml_escape(val) << "</data>\n";
+        };
         nd("y", io::format_double(y));
         nd("x", io::format_double(x));
         nd("osmid", std::to_string(v));
@@ -134,7 +153,8 @@ std::string to_osmnx_graphml(const Sam& sam) {
         const int key = keys[{s, t}]++;
         double sx = 0, sy = 0, tx = 0, ty = 0;
         std::string length;
-        if (auto it = ep.extra.find("length"); it != ep.extra.end()) length = it->second;
+        if (auto it = ep.extra.find("length"); it != ep.extra.end())
+            length = it->second;
         else {
             // Great-circle-free fallback: distance in a local metric frame.
             double a = 0, b = 0, c = 0, d = 0, lon = 0, lat = 0;
@@ -155,7 +175,8 @@ std::string to_osmnx_graphml(const Sam& sam) {
         ed("length", length);
         ed("oneway", oneway ? "True" : "False");
         ed("sam_id", ep.id);
-        ed("sam_behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour) : std::to_string(ep.behaviour));
+        ed("sam_behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour)
+                                                                    : std::to_string(ep.behaviour));
         ed("sam_slot", std::to_string(ep.slot));
         o << "    </edge>\n";
     }

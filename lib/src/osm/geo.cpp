@@ -115,8 +115,7 @@ GeoReference read_georeference(const std::string& image, const GeoReferenceOptio
         if (const OGRSpatialReference* srs = ds->GetSpatialRef(); srs && !srs->IsEmpty()) crs_text = label_of(*srs);
     } else {
         // Not a raster GDAL reads: fall back to OpenCV for the size (world-file case).
-        if (options.world_file.empty())
-            throw IoError(image + ": cannot open as a raster (" + last_gdal_error() + ")");
+        if (options.world_file.empty()) throw IoError(image + ": cannot open as a raster (" + last_gdal_error() + ")");
         const auto size = io::image_size(image);
         ref.width = size.width;
         ref.height = size.height;
@@ -126,8 +125,9 @@ GeoReference read_georeference(const std::string& image, const GeoReferenceOptio
         have_gt = true;
     }
     if (!have_gt)
-        throw Error(image + ": missing georeferencing: the image has no geotransform (give a GeoTIFF, a world file beside "
-                            "the image, or --world-file)");
+        throw Error(image +
+                    ": missing georeferencing: the image has no geotransform (give a GeoTIFF, a world file beside "
+                    "the image, or --world-file)");
     if (!options.crs.empty()) crs_text = normalise_crs(options.crs);
     if (crs_text.empty())
         throw Error(image + ": missing georeferencing: the image has no CRS (give --crs, e.g. --crs EPSG:32648)");

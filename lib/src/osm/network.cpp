@@ -15,7 +15,9 @@ namespace {
 GeoPoint lerp(const GeoPoint& a, const GeoPoint& b, double t) {
     return {a.mx + t * (b.mx - a.mx), a.my + t * (b.my - a.my), a.px + t * (b.px - a.px), a.py + t * (b.py - a.py)};
 }
-double mdist(const GeoPoint& a, const GeoPoint& b) { return std::hypot(a.mx - b.mx, a.my - b.my); }
+double mdist(const GeoPoint& a, const GeoPoint& b) {
+    return std::hypot(a.mx - b.mx, a.my - b.my);
+}
 
 // Liang-Barsky: the parameter range [t0, t1] of a -> b inside the rectangle, if any.
 bool clip(double ax, double ay, double bx, double by, double xmin, double ymin, double xmax, double ymax, double& t0,
@@ -30,8 +32,10 @@ bool clip(double ax, double ay, double bx, double by, double xmin, double ymin, 
             if (q[i] < 0.0) return false;
         } else {
             const double r = q[i] / p[i];
-            if (p[i] < 0.0) t0 = std::max(t0, r);
-            else t1 = std::min(t1, r);
+            if (p[i] < 0.0)
+                t0 = std::max(t0, r);
+            else
+                t1 = std::min(t1, r);
         }
     }
     return t0 <= t1;
@@ -41,13 +45,15 @@ struct UnionFind {
     std::vector<int> p;
     explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
     int find(int a) {
-        while (p[static_cast<std::size_t>(a)] != a) a = p[static_cast<std::size_t>(a)] = p[static_cast<std::size_t>(p[static_cast<std::size_t>(a)])];
+        while (p[static_cast<std::size_t>(a)] != a)
+            a = p[static_cast<std::size_t>(a)] = p[static_cast<std::size_t>(p[static_cast<std::size_t>(a)])];
         return a;
     }
     void unite(int a, int b) {
         a = find(a);
         b = find(b);
-        if (a != b) p[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // smallest index leads: deterministic
+        if (a != b)
+            p[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // smallest index leads: deterministic
     }
 };
 
@@ -193,7 +199,8 @@ void split_bends(RoadNetwork& net, const NetworkOptions& opt) {
                 net.nodes.push_back(bend);
             }
             Road piece = road;
-            piece.line.assign(road.line.begin() + static_cast<long>(start), road.line.begin() + static_cast<long>(end) + 1);
+            piece.line.assign(road.line.begin() + static_cast<long>(start),
+                              road.line.begin() + static_cast<long>(end) + 1);
             piece.from = from;
             piece.to = to;
             out.push_back(std::move(piece));
@@ -250,7 +257,8 @@ void split_curves(RoadNetwork& net, const NetworkOptions& opt) {
                 net.nodes.push_back(w);
             }
             Road piece = road;
-            piece.line.assign(road.line.begin() + static_cast<long>(start), road.line.begin() + static_cast<long>(end) + 1);
+            piece.line.assign(road.line.begin() + static_cast<long>(start),
+                              road.line.begin() + static_cast<long>(end) + 1);
             piece.from = from;
             piece.to = to;
             out.push_back(std::move(piece));
@@ -265,12 +273,18 @@ void split_curves(RoadNetwork& net, const NetworkOptions& opt) {
 
 const char* to_string(RoadNodeKind kind) {
     switch (kind) {
-        case RoadNodeKind::junction: return "junction";
-        case RoadNodeKind::bend: return "bend";
-        case RoadNodeKind::dead_end: return "dead-end";
-        case RoadNodeKind::boundary: return "boundary";
-        case RoadNodeKind::destination: return "destination";
-        case RoadNodeKind::waypoint: return "waypoint";
+        case RoadNodeKind::junction:
+            return "junction";
+        case RoadNodeKind::bend:
+            return "bend";
+        case RoadNodeKind::dead_end:
+            return "dead-end";
+        case RoadNodeKind::boundary:
+            return "boundary";
+        case RoadNodeKind::destination:
+            return "destination";
+        case RoadNodeKind::waypoint:
+            return "waypoint";
     }
     return "?";
 }
@@ -293,7 +307,7 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
 
     // 1. Vertices and clipped segments.
     std::vector<Vertex> verts;
-    std::unordered_map<std::int64_t, int> vert_of;                  // OSM node -> vertex (inside only)
+    std::unordered_map<std::int64_t, int> vert_of;                   // OSM node -> vertex (inside only)
     std::unordered_map<std::int64_t, std::optional<GeoPoint>> proj;  // OSM node -> projection
     auto project = [&](std::int64_t id) -> std::optional<GeoPoint> {
         if (auto it = proj.find(id); it != proj.end()) return it->second;
@@ -346,12 +360,14 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
             if (!clip(pa->px, pa->py, pb->px, pb->py, 0.0, 0.0, xmax, ymax, t0, t1)) continue;
             if (t1 - t0 <= 0.0 && (t0 > 0.0 && t1 < 1.0)) continue;  // touches a corner only
             int va, vb;
-            if (t0 <= 0.0) va = vertex(ia, *pa);
+            if (t0 <= 0.0)
+                va = vertex(ia, *pa);
             else {
                 verts.push_back({lerp(*pa, *pb, t0), 0});
                 va = static_cast<int>(verts.size() - 1);
             }
-            if (t1 >= 1.0) vb = vertex(ib, *pb);
+            if (t1 >= 1.0)
+                vb = vertex(ib, *pb);
             else {
                 verts.push_back({lerp(*pa, *pb, t1), 0});
                 vb = static_cast<int>(verts.size() - 1);
@@ -361,9 +377,11 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
     }
     if (segs.empty()) {
         std::ostringstream m;
-        if (!any_projected) m << "the OSM data has no road (of the selected highway classes) with node locations";
-        else m << "no overlap between the OSM roads and the image: no road lies inside the " << ref.width << " x " << ref.height
-               << " px image";
+        if (!any_projected)
+            m << "the OSM data has no road (of the selected highway classes) with node locations";
+        else
+            m << "no overlap between the OSM roads and the image: no road lies inside the " << ref.width << " x "
+              << ref.height << " px image";
         throw Error(m.str());
     }
 
@@ -376,8 +394,7 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
     }
     auto other = [&](std::size_t s, int v) { return segs[s].a == v ? segs[s].b : segs[s].a; };
     std::vector<bool> endpoint(nv, false);
-    for (std::size_t v = 0; v < nv; ++v)
-        endpoint[v] = verts[v].osm == 0 || inc[v].size() != 2;
+    for (std::size_t v = 0; v < nv; ++v) endpoint[v] = verts[v].osm == 0 || inc[v].size() != 2;
 
     // 3. Sections: maximal chains between endpoints (degree-2 shape points removed).
     struct Section {
@@ -432,9 +449,11 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
         // Grid hashing keeps this linear for large extracts.
         std::map<std::pair<long, long>, std::vector<int>> grid;
         auto cell = [&](const GeoPoint& p) {
-            return std::pair<long, long>{static_cast<long>(std::floor(p.mx / merge)), static_cast<long>(std::floor(p.my / merge))};
+            return std::pair<long, long>{static_cast<long>(std::floor(p.mx / merge)),
+                                         static_cast<long>(std::floor(p.my / merge))};
         };
-        for (std::size_t i = 0; i < cand.size(); ++i) grid[cell(verts[static_cast<std::size_t>(cand[i])].pos)].push_back(static_cast<int>(i));
+        for (std::size_t i = 0; i < cand.size(); ++i)
+            grid[cell(verts[static_cast<std::size_t>(cand[i])].pos)].push_back(static_cast<int>(i));
         for (std::size_t i = 0; i < cand.size(); ++i) {
             const auto c = cell(verts[static_cast<std::size_t>(cand[i])].pos);
             for (long dx = -1; dx <= 1; ++dx)
@@ -443,7 +462,8 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
                     if (it == grid.end()) continue;
                     for (int j : it->second)
                         if (j > static_cast<int>(i) &&
-                            mdist(verts[static_cast<std::size_t>(cand[i])].pos, verts[static_cast<std::size_t>(cand[static_cast<std::size_t>(j)])].pos) < merge)
+                            mdist(verts[static_cast<std::size_t>(cand[i])].pos,
+                                  verts[static_cast<std::size_t>(cand[static_cast<std::size_t>(j)])].pos) < merge)
                             buffers.unite(static_cast<int>(i), j);
                 }
         }
@@ -467,7 +487,8 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
             net.nodes.push_back({RoadNodeKind::junction, {}, {}, {}});
         }
         node_of[static_cast<std::size_t>(cand[i])] = it->second;
-        net.nodes[static_cast<std::size_t>(it->second)].osm_nodes.push_back(verts[static_cast<std::size_t>(cand[i])].osm);
+        net.nodes[static_cast<std::size_t>(it->second)].osm_nodes.push_back(
+            verts[static_cast<std::size_t>(cand[i])].osm);
     }
     // Centre of a group: mean of its junctions (osmnx uses the centroid of the buffer union,
     // which is the same for pairs and within a metre for larger groups).
@@ -486,7 +507,8 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
     for (std::size_t v = 0; v < nv; ++v) {
         if (!endpoint[v] || node_of[v] >= 0) continue;
         RoadNode k;
-        k.kind = verts[v].osm == 0 ? RoadNodeKind::boundary : (inc[v].size() == 1 ? RoadNodeKind::dead_end : RoadNodeKind::junction);
+        k.kind = verts[v].osm == 0 ? RoadNodeKind::boundary
+                                   : (inc[v].size() == 1 ? RoadNodeKind::dead_end : RoadNodeKind::junction);
         k.pos = verts[v].pos;
         if (verts[v].osm != 0) k.osm_nodes.push_back(verts[v].osm);
         node_of[v] = static_cast<int>(net.nodes.size());
@@ -521,7 +543,8 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
     splice_pass_through(net);
     split_bends(net, opt);
     split_curves(net, opt);
-    if (net.roads.empty()) throw Error("no overlap between the OSM roads and the image: no road is left inside the image");
+    if (net.roads.empty())
+        throw Error("no overlap between the OSM roads and the image: no road is left inside the image");
     return net;
 }
 
@@ -531,7 +554,8 @@ std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std:
     std::size_t added = 0;
     for (const auto& d : dests) {
         GeoPoint p;
-        if (!frame.lonlat_to_metric(d.lon, d.lat, p.mx, p.my) || !frame.lonlat_to_pixel(d.lon, d.lat, p.px, p.py)) continue;
+        if (!frame.lonlat_to_metric(d.lon, d.lat, p.mx, p.my) || !frame.lonlat_to_pixel(d.lon, d.lat, p.px, p.py))
+            continue;
         if (p.px < 0 || p.py < 0 || p.px > ref.width - 1 || p.py > ref.height - 1) continue;
         // Nearest point on any road.
         double best = max_snap_m;
@@ -565,8 +589,10 @@ std::size_t add_destinations(RoadNetwork& net, const GeoFrame& frame, const std:
         for (std::size_t i = 0; i < bi; ++i) s_along += mdist(road.line[i], road.line[i + 1]);
         s_along += mdist(road.line[bi], snap);
         int end_node = -1;
-        if (s_along < 1.0) end_node = road.from;
-        else if (road.length_m() - s_along < 1.0) end_node = road.to;
+        if (s_along < 1.0)
+            end_node = road.from;
+        else if (road.length_m() - s_along < 1.0)
+            end_node = road.to;
         if (end_node >= 0) {
             RoadNode& en = net.nodes[static_cast<std::size_t>(end_node)];
             if (en.kind == RoadNodeKind::dead_end || en.kind == RoadNodeKind::boundary) {

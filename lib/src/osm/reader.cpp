@@ -39,8 +39,8 @@ public:
         m_out.locations[n.id()] = {n.location().lon(), n.location().lat()};
         if (m_opt.named_features && n.tags().has_key("name") &&
             (has_named_feature_tags(n.tags()) || !n.tags().has_key("highway"))) {
-            m_out.features.push_back({"node/" + std::to_string(n.id()), n.tags()["name"], n.location().lon(),
-                                      n.location().lat()});
+            m_out.features.push_back(
+                {"node/" + std::to_string(n.id()), n.tags()["name"], n.location().lon(), n.location().lat()});
         }
     }
 
@@ -96,16 +96,17 @@ private:
 }  // namespace
 
 std::vector<std::string> default_highway_classes() {
-    return {"motorway",     "motorway_link", "trunk",        "trunk_link",  "primary",       "primary_link",
-            "secondary",    "secondary_link", "tertiary",    "tertiary_link", "unclassified", "residential",
-            "living_street", "service",      "road"};
+    return {"motorway",     "motorway_link", "trunk",          "trunk_link", "primary",
+            "primary_link", "secondary",     "secondary_link", "tertiary",   "tertiary_link",
+            "unclassified", "residential",   "living_street",  "service",    "road"};
 }
 
 OsmData read_osm(const std::string& path, const OsmReadOptions& options) {
     if (path != "-" && !std::filesystem::exists(path)) throw IoError(path + ": no such file");
     OsmData out;
     try {
-        if (path == "-" && options.format.empty()) throw UsageError("reading OSM data from stdin needs its format (--osm-format)");
+        if (path == "-" && options.format.empty())
+            throw UsageError("reading OSM data from stdin needs its format (--osm-format)");
         osmium::io::File file(path == "-" ? std::string() : path, options.format);
         osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
         Collector collector(out, options);

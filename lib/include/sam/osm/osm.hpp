@@ -36,16 +36,16 @@ struct OsmFeature {
 
 struct OsmData {
     std::unordered_map<std::int64_t, std::pair<double, double>> locations;  // node id -> lon, lat
-    std::vector<OsmWay> ways;          // the selected roads, in file order
-    std::vector<OsmFeature> features;  // named features (only when asked for)
-    std::size_t missing_node_refs = 0; // way node references without a location in the file
+    std::vector<OsmWay> ways;                                               // the selected roads, in file order
+    std::vector<OsmFeature> features;                                       // named features (only when asked for)
+    std::size_t missing_node_refs = 0;  // way node references without a location in the file
 };
 
 struct OsmReadOptions {
     // Highway classes to keep ("all" = every highway=* way). Empty = default_highway_classes().
     std::vector<std::string> highways;
-    bool respect_oneway = true;    // false: every road both ways
-    bool named_features = false;   // collect OsmData::features
+    bool respect_oneway = true;   // false: every road both ways
+    bool named_features = false;  // collect OsmData::features
     // libosmium format ("osm", "osm.bz2", "pbf", ...); empty = from the file name ("-" = stdin
     // needs one).
     std::string format;
@@ -81,11 +81,11 @@ struct RoadNode {
 };
 
 struct Road {
-    int from = -1, to = -1;           // RoadNode indices
-    std::vector<GeoPoint> line;       // from -> to; line.front()/back() are the nodes' positions
-    bool forward = true;              // travel from -> to allowed
-    bool backward = true;             // travel to -> from allowed
-    std::int64_t osmid = 0;           // first OSM way
+    int from = -1, to = -1;      // RoadNode indices
+    std::vector<GeoPoint> line;  // from -> to; line.front()/back() are the nodes' positions
+    bool forward = true;         // travel from -> to allowed
+    bool backward = true;        // travel to -> from allowed
+    std::int64_t osmid = 0;      // first OSM way
     std::string highway, name;
     // Length along line, metres.
     double length_m() const;
@@ -150,7 +150,7 @@ struct SamBuildStats {
     std::size_t dropped_exits = 0;       // exits beyond the 3 behaviours of a heading
     std::size_t resolved_conflicts = 0;  // headings where two exits fell in one behaviour
     std::size_t oneway_roads = 0;
-    std::size_t uturns = 0;              // exits skipped as U-turns
+    std::size_t uturns = 0;  // exits skipped as U-turns
 };
 
 // The SAM of a road network in the image's pixel coordinates, with node geo_x/geo_y in the
