@@ -689,3 +689,32 @@ TEST(OsmSam, OnewayIgnoredGivesEveryEdgeItsReverse) {
     const auto report = validate(sam, strict);
     EXPECT_TRUE(report.valid()) << report.to_text();
 }
+
+// Round trip with the synthetic satellite worlds (branch synth: sam-synth --georef writes a
+// GeoTIFF and OSM XML roads): our SAM from them matches the generator's own ground truth.
+TEST(OsmSynth, RoundTripMatchesGeneratorGroundTruth) {
+    const std::string synth = std::string(sam::test::tools_dir) + "/sam-synth/sam-synth";
+    const std::string eval = std::string(sam::test::tools_dir) + "/sam-eval/sam-eval";
+    if (!fs::exists(synth) || !fs::exists(eval)) GTEST_SKIP() << "sam-synth or sam-eval not built";
+    const fs::path dir = temp_dir();
+    const auto g = run(synth + " --type satellite --seed 7 --count 3 --georef --out " + q(dir) + " > /dev/null", dir);
+    if (g.code != 0) GTEST_SKIP() << "sam-synth has no --georef here: " << g.err;
+    std::string manifest;
+    for (int s = 7; s < 10; ++s) {
+        char stem[64];
+        std::snprintf(stem, sizeof stem, "satellite_%06d", s);
+        const fs::path base = dir / stem;
+        const auto r = run(tool() + " osm " + q(base.string() + ".osm") + " " + q(base.string() + ".tif") + " -o " +
+                               q(base.string() + "_osm.graphml"),
+                           dir);
+        ASSERT_EQ(r.code, 0) << r.err;
+        manifest += base.string() + "_osm.graphml," + base.string() + ".graphml," + stem + "\n";
+    }
+    io::write_all((dir / "pairs.csv").string(), manifest);
+    // Satellite radius (50 px, sam-eval's default for map_type satellite); issue 4 asks for
+    // P and R of (A) and (C) >= 0.98.
+    const auto e = run(eval + " --manifest " + q(dir / "pairs.csv") +
+                           " --min-precision A=0.98,C=0.98 --min-recall A=0.98,C=0.98 > " + q(dir / "eval.txt"),
+                       dir);
+    EXPECT_EQ(e.code, 0) << io::read_all((dir / "eval.txt").string()) << e.err;
+}
