@@ -1,0 +1,76 @@
+// Node prediction (the paper's Algorithm 1): score a grid of points over the map with phi_node,
+// keep scores above beta_cp, grow compact, roughly convex clusters of the survivors, keep the
+// best point of each cluster, and add the user's destinations.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sam/graph/sam.hpp"
+#include "sam/nodes/node_model.hpp"
+
+namespace sam::nodes {
+
+enum class ScoringMode {
+    dense,      // one fully-convolutional pass over the padded map, bilinear onto the grid
+    per_patch,  // one patch forward pass per grid point (the reference algorithm; slow)
+};
+
+struct NodeOptions {
+    double grid_step = 0;         // 0 = the model's
+    double threshold = -1;        // < 0 = the model's
+    double cluster_radius = -1;   // < 0 = the model's
+    double min_convexity = -1;    // < 0 = the model's
+    int min_cluster_size = 1;     // clusters with fewer grid points are dropped
+    ScoringMode mode = ScoringMode::dense;
+    int batch = 256;              // per_patch batch size
+};
+
+// Scores of a regular grid: point (c, r) is at native pixel (c step, r step).
+struct ScoreGrid {
+    double step = 2.5;
+    int cols = 0;
+    int rows = 0;
+    std::vector<float> scores;  // row-major, sigmoid probabilities
+    float at(int c, int r) const { return scores[static_cast<std::size_t>(r) * cols + c]; }
+};
+
+struct ScoredPoint {
+    double x = 0;
+    double y = 0;
+    double score = 0;
+    int cluster_size = 0;
+};
+
+struct ClusterOptions {
+    double threshold = 0.9;
+    double radius = 12;
+    double min_convexity = 0.6;
+    int min_size = 1;
+};
+
+// Scores the grid over an 8-bit BGR map. Throws std::invalid_argument on an empty image.
+ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch = 256);
+
+// GrowCompactClusters-style: seeds in decreasing score order; a seed grows over 8-connected
+// surviving grid points while each new point is within radius of the seed and the cluster's
+// point area stays >= min_convexity of its convex hull. Returns the best (seed) point of each
+// cluster, in decreasing score order. Deterministic (ties broken by grid index).
+std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const ClusterOptions& options);
+
+// Score, threshold and cluster: the changepoints of a map.
+std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options);
+
+// A SAM with the changepoints (score set, ids "c<i>") and then the destinations (ids "d<i>"),
+// image size and map type filled in; no edges.
+Sam make_node_sam(const std::vector<ScoredPoint>& changepoints, const std::vector<cv::Point2d>& destinations,
+                  int image_width, int image_height, const std::string& map_type);
+
+// Destinations from a file: GraphML (destination nodes; extension .graphml or content starting
+// with '<') or text with one "x y" or "x,y" pixel position per line ('#' comments).
+// Throws IoError / FormatError naming the file and line.
+std::vector<cv::Point2d> read_destinations(const std::string& path);
+
+}  // namespace sam::nodes

@@ -1,0 +1,245 @@
+#include "sam/nodes/predict.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "sam/error.hpp"
+#include "sam/io/file.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/nn/runtime.hpp"
+
+namespace sam::nodes {
+
+ScaledMap scale_map(const cv::Mat& image, double scale) {
+    if (image.empty()) throw std::invalid_argument("empty map image");
+    cv::Mat bgr;
+    if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+    else if (image.channels() == 4) cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+    else bgr = image;
+    ScaledMap m;
+    if (scale == 1.0) {
+        m.image = bgr;
+        return m;
+    }
+    const int w = std::max(1, static_cast<int>(std::lround(bgr.cols * scale)));
+    const int h = std::max(1, static_cast<int>(std::lround(bgr.rows * scale)));
+    cv::resize(bgr, m.image, cv::Size(w, h), 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    m.sx = static_cast<double>(w) / bgr.cols;
+    m.sy = static_cast<double>(h) / bgr.rows;
+    return m;
+}
+
+namespace {
+
+int grid_count(int size, double step) { return static_cast<int>(std::floor((size - 1) / step)) + 1; }
+
+ScoreGrid empty_grid(const cv::Mat& image, double step) {
+    ScoreGrid g;
+    g.step = step;
+    g.cols = grid_count(image.cols, step);
+    g.rows = grid_count(image.rows, step);
+    g.scores.assign(static_cast<std::size_t>(g.cols) * g.rows, 0.0f);
+    return g;
+}
+
+ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step) {
+    const ScaledMap map = scale_map(image, model.params.input_scale);
+    const int p = model.net->options().patch_size;
+    const int pad = (p - 1) / 2;
+    const int s = model.net->stride();
+    // Pad so that lattice cell (j, i) is the patch centred on scaled pixel (s j, s i), with one
+    // extra lattice cell beyond the last pixel for interpolation.
+    cv::Mat padded;
+    cv::copyMakeBorder(map.image, padded, pad, pad + s, pad, pad + s, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    torch::NoGradGuard no_grad;
+    auto logits = model.net->dense(nn::image_to_tensor(padded)).contiguous();
+    const int lh = static_cast<int>(logits.size(0)), lw = static_cast<int>(logits.size(1));
+    const float* l = logits.data_ptr<float>();
+    ScoreGrid g = empty_grid(image, step);
+    for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c) {
+            const cv::Point2d q = map.to_scaled(c * step, r * step);
+            const double u = std::clamp(q.x / s, 0.0, lw - 1.0), v = std::clamp(q.y / s, 0.0, lh - 1.0);
+            const int i0 = std::min(static_cast<int>(u), lw - 2 < 0 ? 0 : lw - 2);
+            const int j0 = std::min(static_cast<int>(v), lh - 2 < 0 ? 0 : lh - 2);
+            const int i1 = std::min(i0 + 1, lw - 1), j1 = std::min(j0 + 1, lh - 1);
+            const double a = u - i0, b = v - j0;
+            const double z = (1 - a) * (1 - b) * l[j0 * lw + i0] + a * (1 - b) * l[j0 * lw + i1] +
+                             (1 - a) * b * l[j1 * lw + i0] + a * b * l[j1 * lw + i1];
+            g.scores[static_cast<std::size_t>(r) * g.cols + c] = static_cast<float>(1.0 / (1.0 + std::exp(-z)));
+        }
+    return g;
+}
+
+ScoreGrid score_per_patch(const cv::Mat& image, NodeModel& model, double step, int batch) {
+    const ScaledMap map = scale_map(image, model.params.input_scale);
+    const int p = model.net->options().patch_size;
+    const int pad = (p - 1) / 2;
+    cv::Mat padded;
+    cv::copyMakeBorder(map.image, padded, pad, pad + 1, pad, pad + 1, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    ScoreGrid g = empty_grid(image, step);
+    torch::NoGradGuard no_grad;
+    std::vector<cv::Mat> patches;
+    std::vector<std::size_t> index;
+    auto flush = [&] {
+        if (patches.empty()) return;
+        auto out = torch::sigmoid(model.net->forward(nn::patches_to_tensor(patches))).contiguous();
+        const float* o = out.data_ptr<float>();
+        for (std::size_t k = 0; k < index.size(); ++k) g.scores[index[k]] = o[k];
+        patches.clear();
+        index.clear();
+    };
+    for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c) {
+            const cv::Point2d q = map.to_scaled(c * step, r * step);
+            const int x = std::clamp(static_cast<int>(std::lround(q.x)), 0, map.image.cols - 1);
+            const int y = std::clamp(static_cast<int>(std::lround(q.y)), 0, map.image.rows - 1);
+            patches.push_back(padded(cv::Rect(x, y, p, p)));
+            index.push_back(static_cast<std::size_t>(r) * g.cols + c);
+            if (static_cast<int>(patches.size()) >= batch) flush();
+        }
+    flush();
+    return g;
+}
+
+double hull_area(const std::vector<cv::Point2f>& corners) {
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(corners, hull);
+    return cv::contourArea(hull);
+}
+
+}  // namespace
+
+ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch) {
+    if (image.empty()) throw std::invalid_argument("empty map image");
+    if (grid_step <= 0) throw std::invalid_argument("grid step must be positive");
+    model.net->eval();
+    return mode == ScoringMode::dense ? score_dense(image, model, grid_step)
+                                      : score_per_patch(image, model, grid_step, std::max(1, batch));
+}
+
+std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const ClusterOptions& options) {
+    std::vector<int> survivors;
+    for (int k = 0; k < grid.cols * grid.rows; ++k)
+        if (grid.scores[static_cast<std::size_t>(k)] > options.threshold) survivors.push_back(k);
+    std::stable_sort(survivors.begin(), survivors.end(),
+                     [&](int a, int b) { return grid.scores[static_cast<std::size_t>(a)] > grid.scores[static_cast<std::size_t>(b)]; });
+    std::vector<int> owner(grid.scores.size(), -1);
+    const double step = grid.step, half = step / 2;
+    const double r2 = options.radius * options.radius;
+    std::vector<ScoredPoint> out;
+    int cluster = 0;
+    for (int seed : survivors) {
+        if (owner[static_cast<std::size_t>(seed)] >= 0) continue;
+        const int sc = seed % grid.cols, sr = seed / grid.cols;
+        owner[static_cast<std::size_t>(seed)] = cluster;
+        std::vector<cv::Point2f> corners;
+        auto add_corners = [&](int c, int r) {
+            for (int k = 0; k < 4; ++k)
+                corners.emplace_back(static_cast<float>(c * step + (k & 1 ? half : -half)),
+                                     static_cast<float>(r * step + (k & 2 ? half : -half)));
+        };
+        add_corners(sc, sr);
+        int members = 1;
+        std::vector<int> frontier{seed};
+        for (std::size_t f = 0; f < frontier.size(); ++f) {
+            const int fc = frontier[f] % grid.cols, fr = frontier[f] / grid.cols;
+            for (int dr = -1; dr <= 1; ++dr)
+                for (int dc = -1; dc <= 1; ++dc) {
+                    const int c = fc + dc, r = fr + dr;
+                    if ((dc == 0 && dr == 0) || c < 0 || r < 0 || c >= grid.cols || r >= grid.rows) continue;
+                    const int k = r * grid.cols + c;
+                    if (owner[static_cast<std::size_t>(k)] >= 0 || grid.scores[static_cast<std::size_t>(k)] <= options.threshold) continue;
+                    const double dx = (c - sc) * step, dy = (r - sr) * step;
+                    if (dx * dx + dy * dy > r2) continue;
+                    add_corners(c, r);
+                    const double area = (members + 1) * step * step;
+                    if (area < options.min_convexity * hull_area(corners)) {
+                        corners.resize(corners.size() - 4);
+                        continue;
+                    }
+                    owner[static_cast<std::size_t>(k)] = cluster;
+                    ++members;
+                    frontier.push_back(k);
+                }
+        }
+        ++cluster;
+        if (members < options.min_size) continue;
+        out.push_back({sc * step, sr * step, grid.scores[static_cast<std::size_t>(seed)], members});
+    }
+    return out;
+}
+
+std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options) {
+    const auto& p = model.params;
+    const double step = options.grid_step > 0 ? options.grid_step : p.grid_step;
+    ScoreGrid grid = score_grid(image, model, step, options.mode, options.batch);
+    ClusterOptions c;
+    c.threshold = options.threshold >= 0 ? options.threshold : p.threshold;
+    c.radius = options.cluster_radius >= 0 ? options.cluster_radius : p.cluster_radius;
+    c.min_convexity = options.min_convexity >= 0 ? options.min_convexity : p.min_convexity;
+    c.min_size = options.min_cluster_size;
+    return grow_compact_clusters(grid, c);
+}
+
+Sam make_node_sam(const std::vector<ScoredPoint>& changepoints, const std::vector<cv::Point2d>& destinations,
+                  int image_width, int image_height, const std::string& map_type) {
+    Sam sam;
+    sam.props().image_width = image_width;
+    sam.props().image_height = image_height;
+    sam.props().map_type = map_type;
+    for (std::size_t i = 0; i < changepoints.size(); ++i) {
+        NodeProps n;
+        n.id = "c" + std::to_string(i);
+        n.kind = NodeKind::changepoint;
+        n.x = changepoints[i].x;
+        n.y = changepoints[i].y;
+        n.score = changepoints[i].score;
+        sam.add_node(std::move(n));
+    }
+    for (std::size_t i = 0; i < destinations.size(); ++i)
+        sam.add_node(NodeKind::destination, destinations[i].x, destinations[i].y, "d" + std::to_string(i));
+    return sam;
+}
+
+std::vector<cv::Point2d> read_destinations(const std::string& path) {
+    const std::string text = io::read_all(path);
+    const std::string name = io::display_name(path);
+    const auto first = text.find_first_not_of(" \t\r\n");
+    const bool graphml = (path.size() > 8 && path.substr(path.size() - 8) == ".graphml") ||
+                         (first != std::string::npos && text[first] == '<');
+    std::vector<cv::Point2d> out;
+    if (graphml) {
+        Sam sam = io::parse_graphml(text, name);
+        for (NodeId v : sam.nodes())
+            if (sam.node(v).kind == NodeKind::destination) out.emplace_back(sam.node(v).x, sam.node(v).y);
+        return out;
+    }
+    std::istringstream in(text);
+    std::string line;
+    long number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+        std::replace(line.begin(), line.end(), ',', ' ');
+        std::istringstream fields(line);
+        double x = 0, y = 0;
+        std::string rest;
+        if (!(fields >> x)) {
+            if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            throw FormatError(name, number, "expected 'x y' pixel position");
+        }
+        if (!(fields >> y) || (fields >> rest) || !std::isfinite(x) || !std::isfinite(y))
+            throw FormatError(name, number, "expected 'x y' pixel position");
+        out.emplace_back(x, y);
+    }
+    return out;
+}
+
+}  // namespace sam::nodes
