@@ -34,6 +34,9 @@ endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
+  add_subdirectory(eval)
+endif()
 
 if(SAM_BUILD_TESTS)
   enable_testing()

@@ -16,11 +16,16 @@
 namespace sam::nodes {
 
 struct NodeNetOptions {
+    NodeNetOptions() { encoder.stages(default_stages()); }
+    // Six inverted residual blocks, stride 4: a 41 px patch pools a 2 x 2 map. Small enough to
+    // train on two shared CPU cores in minutes.
+    static std::vector<nn::StageSetting> default_stages() { return {{1, 16, 1, 1}, {6, 24, 2, 2}, {6, 32, 2, 1}}; }
     nn::MobileNetV2Options encoder;
     std::vector<int> head_hidden{64, 32, 16};  // 4 linear layers with the output
     std::vector<int> projection_hidden{64};
     int projection_dim = 32;
-    int patch_size = 61;  // pixels of the (scaled) input; odd so that the patch has a centre
+    int patch_size = 41;  // pixels of the (scaled) input; odd so that the patch has a centre.
+                          // 41 at scale 1/3 covers 123 native px (reference: 121).
 
     nlohmann::json to_json() const;
     // Throws std::invalid_argument on a malformed architecture.
@@ -58,7 +63,7 @@ TORCH_MODULE(NodeNet);
 // Inference parameters stored with a node model (defaults per map type: defaults_for()).
 struct NodeModelParams {
     std::string map_type = "sketch";
-    double input_scale = 0.5;     // the map is resized by this before patches are taken
+    double input_scale = 1.0 / 3;  // the map is resized by this before patches are taken
     double grid_step = 2.5;       // native pixels between scored points
     double threshold = 0.9;       // beta_cp
     double cluster_radius = 12;   // native pixels: no cluster member farther from its seed

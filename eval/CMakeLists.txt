@@ -1,0 +1,6 @@
+# Benchmarks and evaluation programs: timed, so never part of ctest.
+if(SAM_WITH_TORCH AND TARGET sam_train)
+  add_executable(sam-node-bench node_bench.cpp)
+  target_link_libraries(sam-node-bench PRIVATE sam_cli sam_train jemalloc)
+  target_precompile_headers(sam-node-bench PRIVATE <torch/torch.h>)
+endif()

@@ -1,0 +1,104 @@
+// sam-node-bench: Task (A) precision/recall of a node model on annotated maps, node-stage
+// time, and (with --baseline) the same run with per-patch scoring (the reference algorithm),
+// so that one run shows the speed ratio and whether both give the same nodes.
+//   sam-node-bench --model m.pt --data ../shared/data/reference/hand_drawn --maps COM2_L3 [--baseline]
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "sam/cli/runner.hpp"
+#include "sam/nn/runtime.hpp"
+#include "sam/nodes/predict.hpp"
+#include "sam/train/node_trainer.hpp"
+
+extern "C" {
+const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Node prediction benchmark: P/R (greedy one-to-one matching), time, dense vs per-patch.", "sam-node-bench"};
+    std::string model_path;
+    std::vector<std::string> data, names;
+    bool baseline = false;
+    int threads = 2, repeats = 3;
+    double threshold = -1, radius = -1;
+    app.add_option("--model", model_path, "Node model")->required();
+    app.add_option("--data", data, "Annotated maps (directory or manifest)")->required();
+    app.add_option("--maps", names, "Only these map names");
+    app.add_flag("--baseline", baseline, "Also score every grid point with its own patch");
+    app.add_option("--threads", threads, "LibTorch threads")->capture_default_str();
+    app.add_option("--repeats", repeats, "Timed repeats of the dense node stage (best is reported)")->capture_default_str();
+    app.add_option("--threshold", threshold, "Override beta_cp");
+    app.add_option("--cluster-radius", radius, "Override cluster radius");
+    return sam::cli::run(app, argc, argv, [&] {
+        sam::nn::set_threads(threads);
+        auto model = sam::nodes::NodeModel::load(model_path);
+        std::vector<sam::train::TrainingMap> maps;
+        for (const auto& d : data)
+            for (auto& m : sam::train::load_maps(d)) maps.push_back(std::move(m));
+        if (!names.empty()) maps = sam::train::select_maps(std::move(maps), names, true);
+        sam::nodes::NodeOptions o;
+        o.threshold = threshold;
+        o.cluster_radius = radius;
+        const double match = model.params.match_radius;
+        std::printf("model %s: %s, threshold %.3g, grid %.3g px, match radius %.3g px, %d threads\n", model_path.c_str(),
+                    model.params.map_type.c_str(), threshold >= 0 ? threshold : model.params.threshold,
+                    model.params.grid_step, match, threads);
+        std::printf("%-18s %9s %6s %5s %5s %5s %9s", "map", "size", "dense_s", "pred", "gt", "match", "P / R");
+        if (baseline) std::printf(" %9s %5s %5s %8s %8s %s", "patch_s", "pred", "match", "ratio", "max|ds|", "same_nodes");
+        std::printf("\n");
+        sam::train::MatchCounts total_d, total_p;
+        double td = 0, tp = 0;
+        for (auto& m : maps) {
+            double best = 1e30;
+            std::vector<sam::nodes::ScoredPoint> dense;
+            for (int r = 0; r < std::max(1, repeats); ++r) {
+                const auto t0 = Clock::now();
+                dense = sam::nodes::predict_changepoints(m.image, model, o);
+                best = std::min(best, since(t0));
+            }
+            std::vector<cv::Point2d> dp;
+            for (const auto& p : dense) dp.emplace_back(p.x, p.y);
+            auto cd = sam::train::match_greedy(dp, m.changepoints, match);
+            total_d += cd;
+            td += best;
+            char size[32];
+            std::snprintf(size, sizeof size, "%dx%d", m.image.cols, m.image.rows);
+            std::printf("%-18s %9s %6.3f %5d %5d %5d %4.2f/%4.2f", m.name.c_str(), size, best, cd.predicted, cd.annotated,
+                        cd.matched, cd.precision(), cd.recall());
+            if (baseline) {
+                auto po = o;
+                po.mode = sam::nodes::ScoringMode::per_patch;
+                const auto t0 = Clock::now();
+                auto patch = sam::nodes::predict_changepoints(m.image, model, po);
+                const double t = since(t0);
+                tp += t;
+                std::vector<cv::Point2d> pp;
+                for (const auto& p : patch) pp.emplace_back(p.x, p.y);
+                auto cp = sam::train::match_greedy(pp, m.changepoints, match);
+                total_p += cp;
+                // Same nodes: one-to-one within one grid step.
+                auto same = sam::train::match_greedy(dp, pp, model.params.grid_step * 1.01 + 1e-9);
+                auto gd = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::dense);
+                auto gp = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::per_patch);
+                double worst = 0;
+                for (std::size_t i = 0; i < gd.scores.size(); ++i) worst = std::max(worst, double(std::abs(gd.scores[i] - gp.scores[i])));
+                std::printf(" %9.2f %5d %5d %7.0fx %8.4f %d/%d/%d", t, cp.predicted, cp.matched, t / best, worst, same.matched,
+                            same.predicted, same.annotated);
+            }
+            std::printf("\n");
+            std::fflush(stdout);
+        }
+        std::printf("TOTAL dense: P %.3f R %.3f (%d/%d predicted, %d annotated), node stage %.3f s\n", total_d.precision(),
+                    total_d.recall(), total_d.matched, total_d.predicted, total_d.annotated, td);
+        if (baseline)
+            std::printf("TOTAL per-patch: P %.3f R %.3f (%d/%d predicted), %.2f s, ratio %.0fx\n", total_p.precision(),
+                        total_p.recall(), total_p.matched, total_p.predicted, tp, tp / td);
+        return 0;
+    });
+}

@@ -1,0 +1,37 @@
+// Training maps: a map image with its annotated changepoints and destinations, from the
+// reference layout (NAME_graph.json beside NAME.jpeg/.png) or a manifest of image/GraphML pairs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace sam::train {
+
+struct TrainingMap {
+    std::string name;    // file stem, for cards and logs
+    std::string source;  // where it was read from
+    cv::Mat image;       // 8-bit BGR
+    std::vector<cv::Point2d> changepoints;
+    std::vector<cv::Point2d> destinations;
+};
+
+// Maps from `source`:
+//  - a directory: every NAME_graph.json with NAME.jpeg/.jpg/.png beside it (reference layout),
+//    and every NAME.graphml with NAME.png beside it, sorted by name;
+//  - a .csv manifest: lines "image,graph" (paths relative to the manifest; a header line
+//    naming "image" is skipped; '#' comments);
+//  - a .json manifest: an array of {"image": ..., "graph": ...} or an object with "maps": [...]
+//    (sam-synth writes one of these).
+// Graph files are GraphML or reference JSON (by extension). Throws IoError / FormatError.
+std::vector<TrainingMap> load_maps(const std::string& source);
+
+// One map from an image and a graph file.
+TrainingMap load_map(const std::string& image_path, const std::string& graph_path);
+
+// Keeps (keep = true) or drops the maps whose name is in names. Throws UsageError when a name
+// matches no map.
+std::vector<TrainingMap> select_maps(std::vector<TrainingMap> maps, const std::vector<std::string>& names, bool keep);
+
+}  // namespace sam::train

@@ -1,0 +1,100 @@
+// sam-read: reads a map image into a Scene Action Map.
+//   sam-read --stage nodes --model node.pt map.png > nodes.graphml
+// The stages run in order (nodes, then edges once that stage exists); --stage names the last.
+// Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "sam/cli/runner.hpp"
+#include "sam/error.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
+#include "sam/nn/runtime.hpp"
+#include "sam/nodes/predict.hpp"
+
+extern "C" {
+const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+}
+
+namespace {
+
+struct ReadOptions {
+    std::string input = "-";
+    std::string output = "-";
+    std::string stage = "nodes";
+    std::string node_model;
+    std::string destinations;
+    bool overwrite = false;
+    bool per_patch = false;
+    int threads = 2;
+    sam::nodes::NodeOptions nodes;
+};
+
+// Stage 1: changepoints from phi_node, plus the user's destinations.
+sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params) {
+    using namespace sam;
+    if (o.node_model.empty()) throw UsageError("--model (the node model) is required");
+    nodes::NodeModel model = nodes::NodeModel::load(o.node_model);
+    nodes::NodeOptions no = o.nodes;
+    no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
+    std::vector<cv::Point2d> destinations;
+    if (!o.destinations.empty()) destinations = nodes::read_destinations(o.destinations);
+    const auto cps = nodes::predict_changepoints(image, model, no);
+    cli::log(1, std::to_string(cps.size()) + " changepoints, " + std::to_string(destinations.size()) + " destinations");
+    Sam sam = nodes::make_node_sam(cps, destinations, image.cols, image.rows, model.params.map_type);
+    params["node_model"] = {{"file", std::filesystem::path(o.node_model).filename().string()},
+                            {"map_type", model.params.map_type},
+                            {"seed", model.card.contains("training") ? model.card["training"].value("seed", 0) : 0}};
+    params["grid_step"] = no.grid_step > 0 ? no.grid_step : model.params.grid_step;
+    params["threshold"] = no.threshold >= 0 ? no.threshold : model.params.threshold;
+    params["cluster_radius"] = no.cluster_radius >= 0 ? no.cluster_radius : model.params.cluster_radius;
+    params["scoring"] = o.per_patch ? "per-patch" : "dense";
+    sam.props().provenance.model = std::filesystem::path(o.node_model).filename().string();
+    return sam;
+}
+
+int run(const ReadOptions& o) {
+    using namespace sam;
+    if (o.stage != "nodes") throw UsageError("--stage " + o.stage + " is not available yet (stages: nodes)");
+    if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
+    nn::set_threads(o.threads);
+    const cv::Mat image = io::read_image(o.input);
+    nlohmann::json params;
+    Sam sam = run_nodes_stage(image, o, params);
+    if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();
+    sam.props().provenance.tool = "sam-read";
+    sam.props().provenance.version = cli::version();
+    params["stage"] = o.stage;
+    sam.props().provenance.parameters = params.dump();
+    io::write_graphml(sam, o.output, o.overwrite || o.output == "-");
+    return cli::exit_ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Reads a map image into a Scene Action Map (GraphML on stdout or -o).\n"
+                 "Exit codes: 0 ok, 1 runtime/data error, 2 usage error.",
+                 "sam-read"};
+    sam::cli::CommonOptions common;
+    sam::cli::add_common_options(app, common);
+    ReadOptions o;
+    app.add_option("input", o.input, "Map image file, or - for stdin")->capture_default_str();
+    app.add_option("-o,--output", o.output, "GraphML output, - for stdout")->capture_default_str();
+    app.add_option("--stage", o.stage, "Last stage to run: nodes")->capture_default_str();
+    app.add_option("--model,--node-model", o.node_model, "Node model file (sam-train-export node)");
+    app.add_option("--destinations", o.destinations, "Destination nodes: GraphML or text of 'x y' pixel positions");
+    app.add_option("--threshold", o.nodes.threshold, "beta_cp (default: the model's)");
+    app.add_option("--grid-step", o.nodes.grid_step, "Grid step in pixels (default: the model's)");
+    app.add_option("--cluster-radius", o.nodes.cluster_radius, "Cluster radius in pixels (default: the model's)");
+    app.add_option("--min-cluster-size", o.nodes.min_cluster_size, "Drop clusters with fewer grid points")->capture_default_str();
+    app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
+    app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
+    app.add_flag("--overwrite", o.overwrite, "Replace an existing output file");
+    return sam::cli::run(app, argc, argv, [&] {
+        sam::cli::set_log_options(common, "sam-read");
+        return run(o);
+    });
+}

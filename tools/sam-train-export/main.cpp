@@ -1,0 +1,135 @@
+// sam-train-export: trains a network and writes its model file (weights + JSON card).
+//   sam-train-export node --type sketch --data DIR_OR_MANIFEST [--val ...] -o model.pt
+// Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "sam/cli/runner.hpp"
+#include "sam/error.hpp"
+#include "sam/io/file.hpp"
+#include "sam/nn/runtime.hpp"
+#include "sam/train/node_trainer.hpp"
+
+// LibTorch allocates and frees large blocks every step; jemalloc keeping freed pages makes
+// training 4-10x faster here.
+extern "C" {
+const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+}
+
+namespace {
+
+struct NodeCommand {
+    std::string type = "sketch";
+    std::vector<std::string> data;
+    std::vector<std::string> val;
+    std::vector<std::string> exclude;
+    std::vector<std::string> val_names;
+    std::string output;
+    bool overwrite = false;
+    bool no_pretrain = false;
+    bool tune = true;
+    sam::train::NodeTrainOptions train;
+    double width = 0.5;
+    double scale = 0;  // 0 = the map type's default
+    int patch = 41;
+
+    void setup(CLI::App& app) {
+        app.add_option("--type", type, "Map type: sketch, floorplan or satellite")->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
+        app.add_option("--data", data, "Training maps: reference-layout directory or .csv/.json manifest (repeatable)")->required();
+        app.add_option("--val", val, "Validation maps (same forms); metrics and threshold go into the card");
+        app.add_option("--val-maps", val_names, "Names of --data maps to hold out for validation instead");
+        app.add_option("--exclude", exclude, "Names of maps to leave out of --data");
+        app.add_option("-o,--output", output, "Model file to write")->required();
+        app.add_flag("--overwrite", overwrite, "Replace an existing output file");
+        app.add_flag("--no-pretrain", no_pretrain, "Skip SupCon pre-training (fine-tune from scratch)");
+        app.add_option("--pretrain-steps", train.pretrain_steps, "SupCon steps")->capture_default_str();
+        app.add_option("--finetune-steps", train.finetune_steps, "Classification steps")->capture_default_str();
+        app.add_option("--batch", train.batch, "Batch size")->capture_default_str();
+        app.add_option("--pretrain-lr", train.pretrain_lr, "SupCon learning rate (Adam)")->capture_default_str();
+        app.add_option("--finetune-lr", train.finetune_lr, "Fine-tuning learning rate (Adam)")->capture_default_str();
+        app.add_option("--width", width, "MobileNetV2 width multiplier")->capture_default_str();
+        app.add_option("--scale", scale, "Input scale (map resized before patches are taken; default 1/3)")->capture_default_str();
+        app.add_option("--patch", patch, "Patch size in scaled pixels (odd)")->capture_default_str();
+        app.add_option("--positives", train.sampler.positives_per_changepoint, "Positives per changepoint")->capture_default_str();
+        app.add_option("--seed", train.seed, "Random seed")->capture_default_str();
+        app.add_option("--threads", train.threads, "LibTorch threads")->capture_default_str();
+        app.add_option("--checkpoint", train.checkpoint, "Checkpoint file, written every --checkpoint-every steps");
+        app.add_option("--checkpoint-every", train.checkpoint_every, "Steps between checkpoints")->capture_default_str();
+        app.add_flag("--resume", train.resume, "Continue from --checkpoint when it exists");
+        app.add_flag("!--no-tune", tune, "Keep the default threshold instead of tuning it on --val");
+    }
+
+    int run() {
+        using namespace sam;
+        if (!overwrite && output != "-" && std::ifstream(output).good())
+            throw UsageError(output + " exists (use --overwrite)");
+        if (patch < 3 || patch % 2 == 0) throw UsageError("--patch must be odd and >= 3");
+        if (!val_names.empty() && !val.empty()) throw UsageError("give --val or --val-maps, not both");
+        std::vector<train::TrainingMap> maps, vmaps;
+        for (const auto& d : data)
+            for (auto& m : train::load_maps(d)) maps.push_back(std::move(m));
+        if (!exclude.empty()) maps = train::select_maps(std::move(maps), exclude, false);
+        if (!val_names.empty()) {
+            vmaps = train::select_maps(maps, val_names, true);
+            maps = train::select_maps(std::move(maps), val_names, false);
+        }
+        for (const auto& d : val)
+            for (auto& m : train::load_maps(d)) vmaps.push_back(std::move(m));
+        if (maps.empty()) throw UsageError("no training maps left");
+
+        train.params = nodes::NodeModelParams::defaults_for(type);
+        if (scale > 0) train.params.input_scale = scale;
+        train.net.patch_size = patch;
+        train.net.encoder.width_mult(width);
+        train.pretrain = !no_pretrain;
+        std::string names;
+        for (const auto& m : maps) names += " " + m.name;
+        cli::log(0, "training a " + type + " node model on " + std::to_string(maps.size()) + " maps:" + names);
+        const bool tty = cli::stderr_is_tty();
+        train.progress = [&](const train::TrainProgress& p) {
+            if (!tty && p.step != p.steps && p.step % 50 != 0) return;
+            char line[160];
+            std::snprintf(line, sizeof line, "%s %d/%d loss %.4f elapsed %.0fs eta %.0fs", p.phase.c_str(), p.step,
+                          p.steps, p.loss, p.elapsed_s, p.eta_s);
+            if (tty) std::cerr << "\r" << line << "\033[K" << (p.step == p.steps ? "\n" : "") << std::flush;
+            else cli::log(0, line);
+        };
+        nodes::NodeModel model = train::train_node_model(maps, train);
+        cli::log(0, "trained in " + std::to_string(model.card["training"]["seconds"].get<double>()) + " s");
+        if (!vmaps.empty()) {
+            auto v = train::validate_node_model(model, vmaps, tune);
+            model.card["validation"] = {{"maps", v.maps}, {"threshold", v.threshold}, {"predicted", v.counts.predicted},
+                                        {"annotated", v.counts.annotated}, {"matched", v.counts.matched},
+                                        {"precision", v.counts.precision()}, {"recall", v.counts.recall()},
+                                        {"match_radius", model.params.match_radius},
+                                        {"matching", "greedy one-to-one on distance"}};
+            std::ostringstream msg;
+            msg << "validation on " << v.maps.size() << " maps: threshold " << v.threshold << " precision "
+                << v.counts.precision() << " recall " << v.counts.recall() << " (" << v.counts.matched << "/"
+                << v.counts.predicted << " predicted, " << v.counts.annotated << " annotated)";
+            cli::log(0, msg.str());
+        }
+        model.card["tool"] = std::string("sam-train-export ") + cli::version();
+        model.save(output, overwrite);
+        return cli::exit_ok;
+    }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Trains a sam network and writes its model file (weights + JSON card).\n"
+                 "Exit codes: 0 ok, 1 runtime/data error, 2 usage error.",
+                 "sam-train-export"};
+    sam::cli::CommonOptions common;
+    sam::cli::add_common_options(app, common);
+    app.require_subcommand(1, 1);
+    NodeCommand node;
+    node.setup(*app.add_subcommand("node", "Train phi_node (changepoint scorer)"));
+    return sam::cli::run(app, argc, argv, [&] {
+        sam::cli::set_log_options(common, "sam-train-export node");
+        return node.run();
+    });
+}
