@@ -100,13 +100,13 @@ struct NodeCommand {
         cli::log(0, "trained in " + std::to_string(model.card["training"]["seconds"].get<double>()) + " s");
         if (!vmaps.empty()) {
             auto v = train::validate_node_model(model, vmaps, tune);
-            model.card["validation"] = {{"maps", v.maps}, {"threshold", v.threshold}, {"predicted", v.counts.predicted},
+            model.card["validation"] = {{"maps", v.maps}, {"threshold", v.threshold}, {"cluster_radius", v.cluster_radius}, {"tuned", tune}, {"predicted", v.counts.predicted},
                                         {"annotated", v.counts.annotated}, {"matched", v.counts.matched},
                                         {"precision", v.counts.precision()}, {"recall", v.counts.recall()},
                                         {"match_radius", model.params.match_radius},
                                         {"matching", "greedy one-to-one on distance"}};
             std::ostringstream msg;
-            msg << "validation on " << v.maps.size() << " maps: threshold " << v.threshold << " precision "
+            msg << "validation on " << v.maps.size() << " maps: threshold " << v.threshold << " cluster radius " << v.cluster_radius << " precision "
                 << v.counts.precision() << " recall " << v.counts.recall() << " (" << v.counts.matched << "/"
                 << v.counts.predicted << " predicted, " << v.counts.annotated << " annotated)";
             cli::log(0, msg.str());

@@ -66,7 +66,10 @@ torch::Tensor NodeNetImpl::dense(const torch::Tensor& image) {
 NodeModelParams NodeModelParams::defaults_for(const std::string& map_type) {
     NodeModelParams p;
     p.map_type = map_type;
-    if (map_type == "sketch") return p;
+    if (map_type == "sketch") {
+        p.cluster_radius = 30;  // validated on AS6_L5 + COM2_L3: 12 px splits junction blobs
+        return p;
+    }
     if (map_type == "floorplan") {
         p.positive_radius = 10;
         p.cluster_radius = 10;
@@ -75,7 +78,7 @@ NodeModelParams NodeModelParams::defaults_for(const std::string& map_type) {
     if (map_type == "satellite") {
         p.grid_step = 1.0;
         p.positive_radius = 2.5;
-        p.cluster_radius = 12;
+        p.cluster_radius = 20;
         p.match_radius = 50;
         return p;
     }

@@ -108,11 +108,6 @@ ScoreGrid score_per_patch(const cv::Mat& image, NodeModel& model, double step, i
     return g;
 }
 
-double hull_area(const std::vector<cv::Point2f>& corners) {
-    std::vector<cv::Point2f> hull;
-    cv::convexHull(corners, hull);
-    return cv::contourArea(hull);
-}
 
 }  // namespace
 
@@ -139,13 +134,18 @@ std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const Clus
         if (owner[static_cast<std::size_t>(seed)] >= 0) continue;
         const int sc = seed % grid.cols, sr = seed / grid.cols;
         owner[static_cast<std::size_t>(seed)] = cluster;
-        std::vector<cv::Point2f> corners;
-        auto add_corners = [&](int c, int r) {
+        // The cluster's convex hull (of its cells' corners), updated incrementally: the hull of
+        // the hull plus a new cell equals the hull of all cells.
+        std::vector<cv::Point2f> hull;
+        auto cell_corners = [&](int c, int r) {
+            std::vector<cv::Point2f> out;
             for (int k = 0; k < 4; ++k)
-                corners.emplace_back(static_cast<float>(c * step + (k & 1 ? half : -half)),
-                                     static_cast<float>(r * step + (k & 2 ? half : -half)));
+                out.emplace_back(static_cast<float>(c * step + (k & 1 ? half : -half)),
+                                 static_cast<float>(r * step + (k & 2 ? half : -half)));
+            return out;
         };
-        add_corners(sc, sr);
+        hull = cell_corners(sc, sr);
+        double area_hull = step * step;
         int members = 1;
         std::vector<int> frontier{seed};
         for (std::size_t f = 0; f < frontier.size(); ++f) {
@@ -158,12 +158,22 @@ std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const Clus
                     if (owner[static_cast<std::size_t>(k)] >= 0 || grid.scores[static_cast<std::size_t>(k)] <= options.threshold) continue;
                     const double dx = (c - sc) * step, dy = (r - sr) * step;
                     if (dx * dx + dy * dy > r2) continue;
-                    add_corners(c, r);
-                    const double area = (members + 1) * step * step;
-                    if (area < options.min_convexity * hull_area(corners)) {
-                        corners.resize(corners.size() - 4);
-                        continue;
+                    auto corners = cell_corners(c, r);
+                    bool inside = true;
+                    for (const auto& q : corners)
+                        if (cv::pointPolygonTest(hull, q, false) < 0) inside = false;
+                    std::vector<cv::Point2f> grown = hull;
+                    double area = area_hull;
+                    if (!inside) {
+                        grown.insert(grown.end(), corners.begin(), corners.end());
+                        std::vector<cv::Point2f> h;
+                        cv::convexHull(grown, h);
+                        grown = std::move(h);
+                        area = cv::contourArea(grown);
                     }
+                    if ((members + 1) * step * step < options.min_convexity * area) continue;
+                    hull = std::move(grown);
+                    area_hull = area;
                     owner[static_cast<std::size_t>(k)] = cluster;
                     ++members;
                     frontier.push_back(k);

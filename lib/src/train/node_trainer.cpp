@@ -243,9 +243,9 @@ Validation validate_node_model(nodes::NodeModel& model, const std::vector<Traini
     std::vector<nodes::ScoreGrid> grids;
     for (const auto& m : maps)
         grids.push_back(nodes::score_grid(m.image, model, model.params.grid_step, nodes::ScoringMode::dense));
-    auto evaluate = [&](double threshold) {
+    auto evaluate = [&](double threshold, double radius) {
         MatchCounts total;
-        nodes::ClusterOptions c{threshold, model.params.cluster_radius, model.params.min_convexity, 1};
+        nodes::ClusterOptions c{threshold, radius, model.params.min_convexity, 1};
         for (std::size_t i = 0; i < maps.size(); ++i) {
             std::vector<cv::Point2d> pred;
             for (const auto& p : nodes::grow_compact_clusters(grids[i], c)) pred.emplace_back(p.x, p.y);
@@ -256,18 +256,23 @@ Validation validate_node_model(nodes::NodeModel& model, const std::vector<Traini
     Validation v;
     for (const auto& m : maps) v.maps.push_back(m.name);
     v.threshold = model.params.threshold;
+    v.cluster_radius = model.params.cluster_radius;
     if (tune) {
         double best = -1;
-        for (double t : {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 0.99}) {
-            const double f = evaluate(t).f1();
-            if (f >= best) {
-                best = f;
-                v.threshold = t;
+        const double r0 = std::max(model.params.positive_radius, 12.0);
+        for (double radius : {0.5 * r0, 0.8 * r0, r0, 1.3 * r0, 1.7 * r0, 2.2 * r0, 2.7 * r0, 3.3 * r0})
+            for (double t : {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 0.99}) {
+                const double f = evaluate(t, std::max(radius, 1.5 * model.params.grid_step)).f1();
+                if (f > best) {
+                    best = f;
+                    v.threshold = t;
+                    v.cluster_radius = std::max(radius, 1.5 * model.params.grid_step);
+                }
             }
-        }
         model.params.threshold = v.threshold;
+        model.params.cluster_radius = v.cluster_radius;
     }
-    v.counts = evaluate(v.threshold);
+    v.counts = evaluate(v.threshold, v.cluster_radius);
     return v;
 }
 

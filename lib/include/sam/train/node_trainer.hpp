@@ -63,11 +63,12 @@ struct MatchCounts {
 };
 MatchCounts match_greedy(const std::vector<cv::Point2d>& predicted, const std::vector<cv::Point2d>& annotated, double radius);
 
-// Validation of a model on maps: counts at the model's threshold, and (tune = true) the
-// threshold with the best F1 on these maps (written into model.params and the card).
+// Validation of a model on maps: counts at the model's threshold and cluster radius, or
+// (tune = true) at the pair with the best F1 on these maps, which is written into model.params.
 struct Validation {
     MatchCounts counts;
     double threshold = 0;
+    double cluster_radius = 0;
     std::vector<std::string> maps;
 };
 Validation validate_node_model(nodes::NodeModel& model, const std::vector<TrainingMap>& maps, bool tune);

@@ -1,0 +1,72 @@
+// sam-read --stage nodes as a pipeline tool: file or stdin in, GraphML out, exit codes.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
+#include "sam/nodes/node_model.hpp"
+#include "sam_test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct SamRead : ::testing::Test {
+    fs::path dir = fs::temp_directory_path() / "sam_read_cli_test";
+    std::string tool = std::string(sam::test::tools_dir) + "/sam-read/sam-read";
+    void SetUp() override {
+        fs::create_directories(dir);
+        torch::manual_seed(1);
+        sam::nodes::NodeModel m;
+        m.net = sam::nodes::NodeNet(sam::nodes::NodeNetOptions{});
+        m.params = sam::nodes::NodeModelParams::defaults_for("sketch");
+        m.params.threshold = 0.0;  // every grid point survives: clustering decides the nodes
+        m.save((dir / "m.pt").string());
+        cv::Mat img(60, 90, CV_8UC3, cv::Scalar::all(255));
+        cv::line(img, {5, 30}, {85, 30}, cv::Scalar::all(0), 3);
+        sam::io::write_image(img, (dir / "map.png").string());
+        std::ofstream(dir / "dest.txt") << "10 10\n";
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    int run(const std::string& args) {
+        return WEXITSTATUS(std::system((tool + " " + args + " 2> " + (dir / "err.txt").string()).c_str()));
+    }
+};
+}  // namespace
+
+TEST_F(SamRead, FileInGraphmlOut) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt --destinations " + d + "/dest.txt " + d + "/map.png -o " + d + "/out.graphml"), 0);
+    sam::Sam s = sam::io::read_graphml(d + "/out.graphml");
+    EXPECT_GT(s.count(sam::NodeKind::changepoint), 0u);
+    EXPECT_EQ(s.count(sam::NodeKind::destination), 1u);
+    EXPECT_EQ(s.props().provenance.tool, "sam-read");
+    EXPECT_NE(s.props().provenance.parameters.find("\"stage\":\"nodes\""), std::string::npos);
+    EXPECT_EQ(s.props().image_width, 90);
+    for (auto v : s.nodes())
+        if (s.node(v).kind == sam::NodeKind::changepoint) EXPECT_TRUE(s.node(v).score.has_value());
+}
+
+TEST_F(SamRead, StdinToStdoutIsDeterministic) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("--model " + d + "/m.pt - < " + d + "/map.png > " + d + "/a.graphml"), 0);
+    ASSERT_EQ(run("--model " + d + "/m.pt - < " + d + "/map.png > " + d + "/b.graphml"), 0);
+    std::ifstream a(d + "/a.graphml"), b(d + "/b.graphml");
+    std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(sa.empty());
+    EXPECT_EQ(sa, sb);
+}
+
+TEST_F(SamRead, ErrorsAndUsage) {
+    const auto d = dir.string();
+    std::ofstream(d + "/bad.pt") << "not a model";
+    EXPECT_EQ(run("--model " + d + "/bad.pt " + d + "/map.png"), 1);
+    EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/missing.png"), 1);
+    EXPECT_EQ(run(d + "/map.png"), 2);  // no model
+    EXPECT_EQ(run("--stage edges --model " + d + "/m.pt " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--bogus"), 2);
+    EXPECT_EQ(run("--help > /dev/null"), 0);
+}
