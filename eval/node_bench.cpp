@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Timed repeats of the dense node stage (best is reported)")->capture_default_str();
     app.add_option("--threshold", threshold, "Override beta_cp");
     app.add_option("--cluster-radius", radius, "Override cluster radius");
+    int refine = 2;
+    app.add_option("--refine", refine, "Dense shift-and-stitch passes per axis")->capture_default_str();
     return sam::cli::run(app, argc, argv, [&] {
         sam::nn::set_threads(threads);
         auto model = sam::nodes::NodeModel::load(model_path);
@@ -45,10 +47,11 @@ int main(int argc, char** argv) {
         sam::nodes::NodeOptions o;
         o.threshold = threshold;
         o.cluster_radius = radius;
+        o.refine = refine;
         const double match = model.params.match_radius;
-        std::printf("model %s: %s, threshold %.3g, grid %.3g px, match radius %.3g px, %d threads\n", model_path.c_str(),
+        std::printf("model %s: %s, threshold %.3g, grid %.3g px, match radius %.3g px, %d threads, refine %d\n", model_path.c_str(),
                     model.params.map_type.c_str(), threshold >= 0 ? threshold : model.params.threshold,
-                    model.params.grid_step, match, threads);
+                    model.params.grid_step, match, threads, refine);
         std::printf("%-18s %9s %6s %5s %5s %5s %9s", "map", "size", "dense_s", "pred", "gt", "match", "P / R");
         if (baseline) std::printf(" %9s %5s %5s %8s %8s %s", "patch_s", "pred", "match", "ratio", "max|ds|", "same_nodes");
         std::printf("\n");
@@ -84,7 +87,7 @@ int main(int argc, char** argv) {
                 total_p += cp;
                 // Same nodes: one-to-one within one grid step.
                 auto same = sam::train::match_greedy(dp, pp, model.params.grid_step * 1.01 + 1e-9);
-                auto gd = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::dense);
+                auto gd = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::dense, 256, refine);
                 auto gp = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::per_patch);
                 double worst = 0;
                 for (std::size_t i = 0; i < gd.scores.size(); ++i) worst = std::max(worst, double(std::abs(gd.scores[i] - gp.scores[i])));

@@ -47,7 +47,9 @@ TEST_F(SamRead, FileInGraphmlOut) {
     EXPECT_NE(s.props().provenance.parameters.find("\"stage\":\"nodes\""), std::string::npos);
     EXPECT_EQ(s.props().image_width, 90);
     for (auto v : s.nodes())
-        if (s.node(v).kind == sam::NodeKind::changepoint) EXPECT_TRUE(s.node(v).score.has_value());
+        if (s.node(v).kind == sam::NodeKind::changepoint) {
+            EXPECT_TRUE(s.node(v).score.has_value());
+        }
 }
 
 TEST_F(SamRead, StdinToStdoutIsDeterministic) {

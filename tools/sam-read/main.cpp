@@ -51,6 +51,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     params["threshold"] = no.threshold >= 0 ? no.threshold : model.params.threshold;
     params["cluster_radius"] = no.cluster_radius >= 0 ? no.cluster_radius : model.params.cluster_radius;
     params["scoring"] = o.per_patch ? "per-patch" : "dense";
+    if (!o.per_patch) params["refine"] = no.refine;
     sam.props().provenance.model = std::filesystem::path(o.node_model).filename().string();
     return sam;
 }
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
     app.add_option("--grid-step", o.nodes.grid_step, "Grid step in pixels (default: the model's)");
     app.add_option("--cluster-radius", o.nodes.cluster_radius, "Cluster radius in pixels (default: the model's)");
     app.add_option("--min-cluster-size", o.nodes.min_cluster_size, "Drop clusters with fewer grid points")->capture_default_str();
+    app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis")->capture_default_str();
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
     app.add_flag("--overwrite", o.overwrite, "Replace an existing output file");

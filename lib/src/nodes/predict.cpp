@@ -48,30 +48,54 @@ ScoreGrid empty_grid(const cv::Mat& image, double step) {
     return g;
 }
 
-ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step) {
+ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine) {
     const ScaledMap map = scale_map(image, model.params.input_scale);
     const int p = model.net->options().patch_size;
     const int pad = (p - 1) / 2;
     const int s = model.net->stride();
-    // Pad so that lattice cell (j, i) is the patch centred on scaled pixel (s j, s i), with one
-    // extra lattice cell beyond the last pixel for interpolation.
-    cv::Mat padded;
-    cv::copyMakeBorder(map.image, padded, pad, pad + s, pad, pad + s, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    // Shift-and-stitch: `refine` passes per axis, each over the map shifted by s / refine
+    // pixels, interleave into a lattice of step s / refine (refine must divide s).
+    int f = std::clamp(refine, 1, s);
+    while (s % f != 0) --f;
+    const int fs = s / f;
+    std::vector<torch::Tensor> passes;
+    int lh = 1 << 30, lw = 1 << 30;
     torch::NoGradGuard no_grad;
-    auto logits = model.net->dense(nn::image_to_tensor(padded)).contiguous();
-    const int lh = static_cast<int>(logits.size(0)), lw = static_cast<int>(logits.size(1));
-    const float* l = logits.data_ptr<float>();
+    for (int b = 0; b < f; ++b)
+        for (int a = 0; a < f; ++a) {
+            // Left/top padding pad - k: cell (j, i) is the patch centred on scaled pixel
+            // (s j + b fs, s i + a fs); one extra cell beyond the map for interpolation.
+            cv::Mat padded;
+            cv::copyMakeBorder(map.image, padded, pad - b * fs, pad + s, pad - a * fs, pad + s, cv::BORDER_CONSTANT,
+                               cv::Scalar::all(0));
+            auto l = model.net->dense(nn::image_to_tensor(padded)).contiguous();
+            lh = std::min(lh, static_cast<int>(l.size(0)));
+            lw = std::min(lw, static_cast<int>(l.size(1)));
+            passes.push_back(l);
+        }
+    const int fh = lh * f, fw = lw * f;
+    std::vector<float> fine(static_cast<std::size_t>(fh) * fw);
+    for (int b = 0; b < f; ++b)
+        for (int a = 0; a < f; ++a) {
+            const auto& t = passes[static_cast<std::size_t>(b * f + a)];
+            const float* l = t.data_ptr<float>();
+            const int w = static_cast<int>(t.size(1));
+            for (int j = 0; j < lh; ++j)
+                for (int i = 0; i < lw; ++i) fine[static_cast<std::size_t>(j * f + b) * fw + i * f + a] = l[j * w + i];
+        }
     ScoreGrid g = empty_grid(image, step);
     for (int r = 0; r < g.rows; ++r)
         for (int c = 0; c < g.cols; ++c) {
             const cv::Point2d q = map.to_scaled(c * step, r * step);
-            const double u = std::clamp(q.x / s, 0.0, lw - 1.0), v = std::clamp(q.y / s, 0.0, lh - 1.0);
-            const int i0 = std::min(static_cast<int>(u), lw - 2 < 0 ? 0 : lw - 2);
-            const int j0 = std::min(static_cast<int>(v), lh - 2 < 0 ? 0 : lh - 2);
-            const int i1 = std::min(i0 + 1, lw - 1), j1 = std::min(j0 + 1, lh - 1);
-            const double a = u - i0, b = v - j0;
-            const double z = (1 - a) * (1 - b) * l[j0 * lw + i0] + a * (1 - b) * l[j0 * lw + i1] +
-                             (1 - a) * b * l[j1 * lw + i0] + a * b * l[j1 * lw + i1];
+            const double u = std::clamp(q.x / fs, 0.0, fw - 1.0), v = std::clamp(q.y / fs, 0.0, fh - 1.0);
+            const int i0 = std::min(static_cast<int>(u), std::max(0, fw - 2));
+            const int j0 = std::min(static_cast<int>(v), std::max(0, fh - 2));
+            const int i1 = std::min(i0 + 1, fw - 1), j1 = std::min(j0 + 1, fh - 1);
+            const double x = u - i0, y = v - j0;
+            const double z = (1 - x) * (1 - y) * fine[static_cast<std::size_t>(j0) * fw + i0] +
+                             x * (1 - y) * fine[static_cast<std::size_t>(j0) * fw + i1] +
+                             (1 - x) * y * fine[static_cast<std::size_t>(j1) * fw + i0] +
+                             x * y * fine[static_cast<std::size_t>(j1) * fw + i1];
             g.scores[static_cast<std::size_t>(r) * g.cols + c] = static_cast<float>(1.0 / (1.0 + std::exp(-z)));
         }
     return g;
@@ -111,11 +135,11 @@ ScoreGrid score_per_patch(const cv::Mat& image, NodeModel& model, double step, i
 
 }  // namespace
 
-ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch) {
+ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch, int refine) {
     if (image.empty()) throw std::invalid_argument("empty map image");
     if (grid_step <= 0) throw std::invalid_argument("grid step must be positive");
     model.net->eval();
-    return mode == ScoringMode::dense ? score_dense(image, model, grid_step)
+    return mode == ScoringMode::dense ? score_dense(image, model, grid_step, refine)
                                       : score_per_patch(image, model, grid_step, std::max(1, batch));
 }
 
@@ -189,7 +213,7 @@ std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const Clus
 std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options) {
     const auto& p = model.params;
     const double step = options.grid_step > 0 ? options.grid_step : p.grid_step;
-    ScoreGrid grid = score_grid(image, model, step, options.mode, options.batch);
+    ScoreGrid grid = score_grid(image, model, step, options.mode, options.batch, options.refine);
     ClusterOptions c;
     c.threshold = options.threshold >= 0 ? options.threshold : p.threshold;
     c.radius = options.cluster_radius >= 0 ? options.cluster_radius : p.cluster_radius;

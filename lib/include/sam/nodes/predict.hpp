@@ -26,6 +26,7 @@ struct NodeOptions {
     int min_cluster_size = 1;     // clusters with fewer grid points are dropped
     ScoringMode mode = ScoringMode::dense;
     int batch = 256;              // per_patch batch size
+    int refine = 2;               // dense: shift-and-stitch passes per axis (lattice = stride / refine)
 };
 
 // Scores of a regular grid: point (c, r) is at native pixel (c step, r step).
@@ -51,8 +52,11 @@ struct ClusterOptions {
     int min_size = 1;
 };
 
-// Scores the grid over an 8-bit BGR map. Throws std::invalid_argument on an empty image.
-ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch = 256);
+// Scores the grid over an 8-bit BGR map. Dense mode runs refine x refine shifted fully-
+// convolutional passes (shift-and-stitch; each lattice value is exactly a patch pass) and
+// interpolates the logits bilinearly onto the grid. Throws std::invalid_argument on an empty image.
+ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch = 256,
+                     int refine = 2);
 
 // GrowCompactClusters-style: seeds in decreasing score order; a seed grows over 8-connected
 // surviving grid points while each new point is within radius of the seed and the cluster's
