@@ -35,7 +35,7 @@ endif()
 add_subdirectory(lib)
 add_subdirectory(tools)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
-  add_subdirectory(eval)
+  add_subdirectory(eval)  # benchmarks, not run by the tests
 endif()
 
 if(SAM_BUILD_TESTS)
