@@ -1,0 +1,6 @@
+find_package(Torch REQUIRED)
+add_library(sam_edges sinkhorn.cpp neighbours.cpp assemble.cpp)
+target_include_directories(sam_edges PUBLIC ${SAM_INCLUDE_DIR})
+target_link_libraries(sam_edges PUBLIC sam_graph sam_io ${TORCH_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(sam_edges SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_precompile_headers(sam_edges PRIVATE <torch/torch.h>)
