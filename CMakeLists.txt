@@ -26,9 +26,17 @@ find_package(EXPAT REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+if(SAM_WITH_TORCH)
+  # Here, not in a stage folder: imported targets are visible only below where they are found,
+  # and the LibTorch stages, their tests and tools all need them.
+  find_package(Torch REQUIRED)
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
+  add_subdirectory(eval)
+endif()
 
 if(SAM_BUILD_TESTS)
   enable_testing()

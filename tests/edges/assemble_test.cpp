@@ -83,8 +83,12 @@ TEST(Assemble, MergeAlignsHeadingSlotsAcrossScales) {
     EXPECT_EQ(st.slot_swaps, 1u);
     ASSERT_EQ(m.size(), 3u);
     for (const auto& e : m) {
-        if (e.dst == 2) EXPECT_EQ(e.slot, 0);
-        if (e.dst == 0) EXPECT_EQ(e.slot, 1);
+        if (e.dst == 2) {
+            EXPECT_EQ(e.slot, 0);
+        }
+        if (e.dst == 0) {
+            EXPECT_EQ(e.slot, 1);
+        }
     }
 }
 

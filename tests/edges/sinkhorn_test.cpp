@@ -69,7 +69,9 @@ TEST(Sinkhorn, DustbinTakesUnmatchedNeighbours) {
     EXPECT_GT(p[0][0][2].item<double>(), 0.99);
     EXPECT_GT(p[0][1][6].item<double>(), 0.99);
     for (int c = 0; c < 6; ++c)
-        if (c != 2) EXPECT_GT(p[0][2][c].item<double>(), 0.99) << c;
+        if (c != 2) {
+            EXPECT_GT(p[0][2][c].item<double>(), 0.99) << c;
+        }
     // A higher dustbin score takes even neighbour 0's match.
     auto q = sinkhorn_converged(s, torch::tensor(30.0, torch::kFloat64));
     EXPECT_LT(q[0][0][2].item<double>(), 0.01);

@@ -64,7 +64,9 @@ torch::Tensor sinkhorn_converged(const torch::Tensor& scores, const torch::Tenso
     for (; it < options.max_iterations; ++it) {
         u = p.log_mu - torch::logsumexp(p.couplings + v.unsqueeze(1), 2);
         v = p.log_nu - torch::logsumexp(p.couplings + u.unsqueeze(2), 1);
-        // After the column update the columns are exact; the rows measure convergence.
+        // After the column update the columns are exact; the rows measure convergence. Checking
+        // costs a reduction and a sync: every 10 iterations is enough.
+        if ((it + 1) % 10 != 0 && it + 1 < options.max_iterations) continue;
         auto rows = torch::logsumexp(p.couplings + u.unsqueeze(2) + v.unsqueeze(1), 2);
         const double err = (rows.exp() - p.log_mu.exp()).abs().max().item<double>() * std::exp(-p.norm);
         if (err < options.tolerance) {

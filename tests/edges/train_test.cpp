@@ -1,0 +1,121 @@
+// Training pieces and a tiny end-to-end train-and-predict run on a constructed T junction.
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "sam/edges/assemble.hpp"
+#include "sam/edges/phi_edge.hpp"
+#include "sam/edges/train.hpp"
+#include "sam/eval/evaluate.hpp"
+#include "sam/nn/model_file.hpp"
+#include "sam/nn/runtime.hpp"
+
+using namespace sam;
+using namespace sam::edges;
+
+namespace {
+constexpr int L = 0, F = 1, R = 2;
+
+// A T junction: a corridor west-east with a branch south, drawn black on white; arm nodes
+// W, E, S just before the junction, destinations at the corridor ends.
+EdgeTrainMap t_junction() {
+    EdgeTrainMap m;
+    m.name = "t";
+    m.image = cv::Mat(200, 200, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::line(m.image, {20, 100}, {180, 100}, cv::Scalar(0, 0, 0), 3);
+    cv::line(m.image, {100, 100}, {100, 180}, cv::Scalar(0, 0, 0), 3);
+    auto& g = m.gt;
+    auto w = g.add_node(NodeKind::changepoint, 85, 100), e = g.add_node(NodeKind::changepoint, 115, 100);
+    auto s = g.add_node(NodeKind::changepoint, 100, 115);
+    auto ww = g.add_node(NodeKind::destination, 20, 100), ee = g.add_node(NodeKind::destination, 180, 100);
+    auto ss = g.add_node(NodeKind::destination, 100, 180);
+    g.add_edge(w, e, F, 0), g.add_edge(w, s, R, 0), g.add_edge(w, ww, F, 1);
+    g.add_edge(e, w, F, 0), g.add_edge(e, s, L, 0), g.add_edge(e, ee, F, 1);
+    g.add_edge(s, w, L, 0), g.add_edge(s, e, R, 0), g.add_edge(s, ss, F, 1);
+    g.add_edge(ww, w, F, 0), g.add_edge(ee, e, F, 0), g.add_edge(ss, s, F, 0);
+    return m;
+}
+
+PhiEdgeOptions tiny() {
+    PhiEdgeOptions o;
+    o.crop.window = 240;
+    o.crop.input_size = 32;
+    o.crop.k = 5;
+    o.crop.mark_radius = 1.0;
+    o.width_mult = 0.25;
+    o.head_hidden = {64, 64};
+    o.pool = 2;
+    return o;
+}
+}  // namespace
+
+TEST(EdgeTrain, MirroringSwapsTurnsAndMovesNeighbours) {
+    auto m = t_junction();
+    const auto nodes = node_points(m.gt);
+    const auto out = out_classes(m.gt);
+    const auto o = tiny();
+    const auto prepared = prepare_map(m.image, o.crop);
+    // Node W (0): its neighbours by distance: S (21.2), E (30), WW (65), ...
+    auto plain = make_sample(prepared, nodes, out[0], 0, o.crop, m.gt.behaviours(), {});
+    CropTransform mt;
+    mt.mirror = true;
+    auto mir = make_sample(prepared, nodes, out[0], 0, o.crop, m.gt.behaviours(), mt);
+    ASSERT_GE(plain.valid, 3);
+    EXPECT_EQ(plain.cls[0], class_of(R, 0, 3));  // W -> S turn-right
+    EXPECT_EQ(mir.cls[0], class_of(L, 0, 3));    // mirrored: a left turn, same slot
+    EXPECT_EQ(plain.cls[1], mir.cls[1]);          // go-forward stays
+    EXPECT_EQ(plain.junction, (1 << R) | (1 << F));
+    EXPECT_EQ(mir.junction, (1 << L) | (1 << F));
+    // S is south-east of W: its disc moves from the right half to the left half.
+    const auto s_plain = plain.x[3].nonzero().to(torch::kFloat).mean(0);
+    const auto s_mir = mir.x[3].nonzero().to(torch::kFloat).mean(0);
+    EXPECT_GT(s_plain[1].item<float>(), 16.0f);
+    EXPECT_LT(s_mir[1].item<float>(), 16.0f);
+    EXPECT_NEAR(s_plain[0].item<float>(), s_mir[0].item<float>(), 1e-4);
+}
+
+TEST(EdgeTrain, SlotInvariantLoss) {
+    // A plan that puts neighbour 0 in class (slot 1, F) scores the same for a target saying
+    // slot 0 as for one saying slot 1.
+    auto s = torch::full({1, 2, 6}, -5.0);
+    s[0][0][class_of(F, 1, 3)] = 5.0;
+    auto lp = log_sinkhorn(s, torch::tensor(0.0), 50);
+    auto valid = torch::tensor({true, true}).reshape({1, 2});
+    auto a = slot_invariant_loss(lp, torch::tensor({class_of(F, 0, 3), -1}).reshape({1, 2}), valid, 3, 2);
+    auto b = slot_invariant_loss(lp, torch::tensor({class_of(F, 1, 3), -1}).reshape({1, 2}), valid, 3, 2);
+    EXPECT_NEAR(a.item<double>(), b.item<double>(), 1e-6);
+    auto wrong = slot_invariant_loss(lp, torch::tensor({class_of(L, 0, 3), -1}).reshape({1, 2}), valid, 3, 2);
+    EXPECT_GT(wrong.item<double>(), a.item<double>() + 1.0);
+}
+
+TEST(EdgeTrain, TinyTrainAndPredictFindsTheJunction) {
+    nn::set_threads(1);
+    auto m = t_junction();
+    EdgeTrainOptions o;
+    o.net = tiny();
+    o.seed = 5;
+    o.supcon_steps = 20;
+    o.supcon_batch = 8;
+    o.steps = 250;
+    o.batch = 16;
+    o.lr = 3e-3;
+    o.augment.jitter = 2.0;
+    EdgeTrainReport rep;
+    auto net = train_phi_edge({m}, o, &rep);
+    EXPECT_EQ(rep.steps_done, 250);
+    EXPECT_LT(rep.loss, 1.0);
+    // Store and reload through the model-file format, then predict on the annotated nodes.
+    EdgeModel model(std::vector<PhiEdge>{net});
+    nlohmann::json card = {{"model_type", "edge"}, {"architecture", edge_architecture({o.net})},
+                           {"behaviours", m.gt.behaviours().to_spec()}, {"threshold", 0.5}};
+    auto bytes = nn::serialize_model(card, *model);
+    auto loaded = load_edge_model_bytes(bytes, "tiny.model");
+    Sam pred = m.gt;
+    clear_edges(pred);
+    auto st = predict_edges(loaded, m.image, pred);
+    EXPECT_GT(st.predicted, 0u);
+    eval::EvalOptions eo;
+    eo.edge_mode = eval::EdgeMode::paper;
+    auto ev = eval::evaluate(pred, m.gt, eo);
+    EXPECT_GE(ev.counts.edges.recall(), 0.75) << ev.counts.edges.tp << "/" << ev.counts.edges.annotated;
+    EXPECT_GE(ev.counts.edges.precision(), 0.75) << ev.counts.edges.tp << "/" << ev.counts.edges.predicted;
+}

@@ -1,0 +1,5 @@
+if(TARGET sam_edges_train)
+  add_executable(sam-train-export main.cpp edge_command.cpp)
+  target_link_libraries(sam-train-export PRIVATE sam_cli sam_edges_train jemalloc)
+  install(TARGETS sam-train-export)
+endif()
