@@ -1,5 +1,5 @@
-if(TARGET sam_edges_train)
+if(TARGET sam_nn)
   add_executable(sam-train-export main.cpp edge_command.cpp)
-  target_link_libraries(sam-train-export PRIVATE sam_cli sam_edges_train jemalloc)
+  target_link_libraries(sam-train-export PRIVATE sam_cli sam_edges jemalloc)
   install(TARGETS sam-train-export)
 endif()

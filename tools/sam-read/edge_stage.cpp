@@ -1,0 +1,82 @@
+#include "edge_stage.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "sam/cli/runner.hpp"
+#include "sam/edges/phi_edge.hpp"
+#include "sam/error.hpp"
+#include "sam/io/graphml.hpp"
+
+#ifndef SAM_SOURCE_MODEL_DIR
+#define SAM_SOURCE_MODEL_DIR ""
+#endif
+#ifndef SAM_INSTALL_MODEL_DIR
+#define SAM_INSTALL_MODEL_DIR ""
+#endif
+
+namespace sam::read {
+
+void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
+    app.add_option("--edge-model", o.model, "Edge model file (default: the bundled model of --type)");
+    app.add_option("--nodes-from", o.nodes_from,
+                   "Take the nodes of this GraphML instead of predicting them (its edges are dropped)");
+    app.add_option("--edge-threshold", o.threshold, "Assignment threshold (default: the model's)");
+    app.add_option("--edge-scales", o.scales, "Run only these scales of the edge model (0 = smallest window)")
+        ->delimiter(',');
+    app.add_option("--edge-batch", o.batch, "Nodes per phi_edge forward pass")->capture_default_str();
+}
+
+std::string default_edge_model(const std::string& map_type) {
+    namespace fs = std::filesystem;
+    const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "-edge.model";
+    std::vector<std::string> dirs;
+    if (const char* env = std::getenv("SAM_MODEL_DIR")) dirs.emplace_back(env);
+    dirs.emplace_back(SAM_INSTALL_MODEL_DIR);
+    dirs.emplace_back(SAM_SOURCE_MODEL_DIR);
+    for (const auto& d : dirs)
+        if (!d.empty() && fs::exists(fs::path(d) / file)) return (fs::path(d) / file).string();
+    throw Error("no bundled edge model " + file + " (looked in $SAM_MODEL_DIR, " + SAM_INSTALL_MODEL_DIR + ", " +
+                SAM_SOURCE_MODEL_DIR + "); give --edge-model");
+}
+
+Sam read_nodes_from(const std::string& path) {
+    Sam sam = io::read_graphml(path);
+    clear_edges(sam);
+    return sam;
+}
+
+void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
+                    nlohmann::json& params) {
+    const std::string path = o.model.empty() ? default_edge_model(map_type) : o.model;
+    auto model = edges::load_edge_model(path);
+    edges::PredictOptions po;
+    po.threshold = o.threshold;
+    po.batch = o.batch;
+    po.only_scales = o.scales;
+    for (int s : o.scales)
+        if (s < 0 || static_cast<std::size_t>(s) >= model.model->size())
+            throw UsageError("--edge-scales: the model has " + std::to_string(model.model->size()) + " scales");
+    const auto st = edges::predict_edges(model, image, sam, po);
+    std::ostringstream msg;
+    msg << st.predicted << " edges predicted, " << st.reverse_added << " reverse edges added, " << st.removed
+        << " removed by the structural constraint";
+    cli::log(1, msg.str());
+    nlohmann::json windows = nlohmann::json::array();
+    for (const auto& s : model.model->scale_options()) windows.push_back(s.crop.window);
+    params["edges"] = {{"model", std::filesystem::path(path).filename().string()},
+                       {"map_type", model.card.value("map_type", std::string())},
+                       {"windows", windows},
+                       {"scales_run", o.scales},
+                       {"threshold", o.threshold >= 0 ? o.threshold : model.threshold},
+                       {"seed", model.card.contains("training") ? model.card["training"].value("seed", 0) : 0},
+                       {"per_scale_candidates", st.per_scale_candidates},
+                       {"per_scale_kept", st.per_scale_kept},
+                       {"predicted", st.predicted},
+                       {"reverse_added", st.reverse_added},
+                       {"removed_by_constraint", st.removed}};
+    if (!o.nodes_from.empty()) params["nodes_from"] = std::filesystem::path(o.nodes_from).filename().string();
+}
+
+}  // namespace sam::read

@@ -1,0 +1,38 @@
+// sam-read's edge stage: phi_edge at every scale + Sinkhorn, the multi-scale merge and the
+// post-processing, on the nodes of the node stage or of --nodes-from.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "sam/graph/sam.hpp"
+
+namespace sam::read {
+
+struct EdgeStageOptions {
+    std::string model;            // "" = the bundled model of --type
+    std::string nodes_from;       // GraphML whose nodes replace the node stage (paper (B)/(C) protocol)
+    double threshold = -1;        // < 0 = the model's
+    std::vector<int> scales;      // indices of the scales to run; empty = all
+    int batch = 32;
+};
+
+// Binds --edge-model, --nodes-from, --edge-threshold, --edge-scales.
+void add_edge_options(CLI::App& app, EdgeStageOptions& o);
+
+// The bundled edge model of a map type: <models dir>/<type>-edge.model, where the models dir is
+// $SAM_MODEL_DIR, else the installed share directory, else the source tree's models/.
+std::string default_edge_model(const std::string& map_type);
+
+// The nodes of a GraphML file, without its edges. Throws IoError / FormatError.
+Sam read_nodes_from(const std::string& path);
+
+// Predicts sam's edges on the map; records what it used under params["edges"].
+void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
+                    nlohmann::json& params);
+
+}  // namespace sam::read
