@@ -1,5 +1,10 @@
-# Benchmarks (not tests: they time things). Run by hand or from the eval scripts.
-if(TARGET sam_nn)
+# Benchmarks and evaluation programs: timed, so never part of ctest.
+if(SAM_WITH_TORCH AND TARGET sam_train)
+  add_executable(sam-node-bench node_bench.cpp)
+  target_link_libraries(sam-node-bench PRIVATE sam_cli sam_train jemalloc)
+  target_precompile_headers(sam-node-bench PRIVATE <torch/torch.h>)
+endif()
+if(SAM_WITH_TORCH AND TARGET sam_edges)
   add_executable(bench_edges bench_edges.cpp)
   target_link_libraries(bench_edges PRIVATE sam_edges CLI11::CLI11 jemalloc)
 endif()

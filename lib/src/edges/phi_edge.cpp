@@ -67,8 +67,8 @@ PhiEdgeImpl::PhiEdgeImpl(const PhiEdgeOptions& options) : m_options(options) {
     const int out = options.crop.encoding == Encoding::stacked ? options.crop.k * options.num_classes()
                                                                : options.num_classes();
     m_head = register_module("head", nn::MlpHead(feat, options.head_hidden, out));
-    m_projection = register_module("projection", nn::MlpHead(feat, {options.head_hidden.empty() ? 128 : options.head_hidden[0]},
-                                                             options.projection_dim));
+    const std::vector<int> proj_hidden = {options.head_hidden.empty() ? 128 : options.head_hidden[0]};
+    m_projection = register_module("projection", nn::MlpHead(feat, proj_hidden, options.projection_dim));
     m_dustbin = register_parameter("dustbin", torch::full({}, options.init_dustbin));
 }
 

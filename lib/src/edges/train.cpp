@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "sam/edges/assemble.hpp"
 #include "sam/edges/sinkhorn.hpp"
 #include "sam/nn/supcon.hpp"
 
