@@ -128,7 +128,9 @@ TEST(Assemble, BidirectionalAndValid) {
     EXPECT_EQ(*s.edge(*back).scale, 100);
     for (auto x : s.nodes()) {
         std::map<std::pair<int, int>, int> n;
-        for (auto oe : boost::make_iterator_range(boost::out_edges(x, s.graph())))
-            EXPECT_EQ(++n[{s.edge(oe).slot, s.edge(oe).behaviour}], 1);
+        for (auto oe : boost::make_iterator_range(boost::out_edges(x, s.graph()))) {
+            const auto key = std::make_pair(s.edge(oe).slot, s.edge(oe).behaviour);
+            EXPECT_EQ(++n[key], 1);
+        }
     }
 }

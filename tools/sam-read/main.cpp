@@ -1,6 +1,8 @@
 // sam-read: reads a map image into a Scene Action Map.
-//   sam-read --stage nodes --model node.pt map.png > nodes.graphml
-// The stages run in order (nodes, then edges once that stage exists); --stage names the last.
+//   sam-read --model node.model --type sketch map.png > sam.graphml       (nodes, then edges)
+//   sam-read --stage nodes --model node.model map.png > nodes.graphml
+//   sam-read --nodes-from annotated.graphml --edge-model edge.model map.png (edges on given nodes)
+// The stages run in order (nodes, then edges and post-processing); --stage names the last.
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,8 @@
 #include "sam/nn/runtime.hpp"
 #include "sam/nodes/predict.hpp"
 
+#include "edge_stage.hpp"
+
 extern "C" {
 const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
 }
@@ -23,13 +27,15 @@ namespace {
 struct ReadOptions {
     std::string input = "-";
     std::string output = "-";
-    std::string stage = "nodes";
+    std::string stage = "edges";
+    std::string type;  // map type: picks the bundled edge model
     std::string node_model;
     std::string destinations;
     bool overwrite = false;
     bool per_patch = false;
     int threads = 2;
     sam::nodes::NodeOptions nodes;
+    sam::read::EdgeStageOptions edges;
 };
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
@@ -57,12 +63,26 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
 
 int run(const ReadOptions& o) {
     using namespace sam;
-    if (o.stage != "nodes") throw UsageError("--stage " + o.stage + " is not available yet (stages: nodes)");
+    if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
+    if (o.input == "-" && o.edges.nodes_from == "-") throw UsageError("the map and --nodes-from cannot both be stdin");
+    if (!o.edges.nodes_from.empty() && o.stage == "nodes") throw UsageError("--nodes-from replaces the nodes stage: use --stage edges");
     nn::set_threads(o.threads);
     const cv::Mat image = io::read_image(o.input);
     nlohmann::json params;
-    Sam sam = run_nodes_stage(image, o, params);
+    Sam sam;
+    std::string map_type = o.type;
+    if (!o.edges.nodes_from.empty()) {
+        sam = read::read_nodes_from(o.edges.nodes_from);
+        if (map_type.empty()) map_type = sam.props().map_type;
+        sam.props().image_width = image.cols;
+        sam.props().image_height = image.rows;
+    } else {
+        sam = run_nodes_stage(image, o, params);
+        if (map_type.empty()) map_type = sam.props().map_type;
+    }
+    if (!map_type.empty()) sam.props().map_type = map_type;
+    if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params);
     if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();
     sam.props().provenance.tool = "sam-read";
     sam.props().provenance.version = cli::version();
@@ -83,7 +103,10 @@ int main(int argc, char** argv) {
     ReadOptions o;
     app.add_option("input", o.input, "Map image file, or - for stdin")->capture_default_str();
     app.add_option("-o,--output", o.output, "GraphML output, - for stdout")->capture_default_str();
-    app.add_option("--stage", o.stage, "Last stage to run: nodes")->capture_default_str();
+    app.add_option("--stage", o.stage, "Last stage to run: nodes or edges")->capture_default_str();
+    app.add_option("--type", o.type, "Map type (sketch, floorplan, satellite): picks the bundled edge model")
+        ->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
+    sam::read::add_edge_options(app, o.edges);
     app.add_option("--model,--node-model", o.node_model, "Node model file (sam-train-export node)");
     app.add_option("--destinations", o.destinations, "Destination nodes: GraphML or text of 'x y' pixel positions");
     app.add_option("--threshold", o.nodes.threshold, "beta_cp (default: the model's)");
