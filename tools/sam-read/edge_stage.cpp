@@ -30,7 +30,7 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
 
 std::string default_edge_model(const std::string& map_type) {
     namespace fs = std::filesystem;
-    const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "-edge.model";
+    const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "_edge.pt";
     std::vector<std::string> dirs;
     if (const char* env = std::getenv("SAM_MODEL_DIR")) dirs.emplace_back(env);
     dirs.emplace_back(SAM_INSTALL_MODEL_DIR);

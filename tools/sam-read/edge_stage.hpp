@@ -24,7 +24,7 @@ struct EdgeStageOptions {
 // Binds --edge-model, --nodes-from, --edge-threshold, --edge-scales.
 void add_edge_options(CLI::App& app, EdgeStageOptions& o);
 
-// The bundled edge model of a map type: <models dir>/<type>-edge.model, where the models dir is
+// The bundled edge model of a map type: <models dir>/<type>_edge.pt, where the models dir is
 // $SAM_MODEL_DIR, else the installed share directory, else the source tree's models/.
 std::string default_edge_model(const std::string& map_type);
 
