@@ -4,6 +4,7 @@
 //   bench_edges --model models/sketch-edge.model --map M.jpeg --graph M_graph.json [--runs 5]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -42,18 +43,26 @@ int main(int argc, char** argv) {
         gt.node(v).y *= f;
     }
     auto model = sam::edges::load_edge_model(model_path);
-    std::vector<double> times;
+    // Wall time and process CPU time: on a shared machine the wall time measures the load as
+    // much as the code; CPU time is what an idle machine would take on one core.
+    std::vector<double> times, cpu;
     sam::Sam pred;
     sam::edges::PredictStats st;
     for (int r = 0; r < runs + 1; ++r) {
         pred = gt;
         sam::clear_edges(pred);
         const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
         st = sam::edges::predict_edges(model, canvas, pred);
+        const double c = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (r > 0) times.push_back(s);  // the first run warms LibTorch up
+        if (r > 0) {  // the first run warms LibTorch up
+            times.push_back(s);
+            cpu.push_back(c);
+        }
     }
     std::sort(times.begin(), times.end());
+    std::sort(cpu.begin(), cpu.end());
     sam::eval::EvalOptions eo;
     eo.edge_mode = sam::eval::EdgeMode::paper;
     const auto ev = sam::eval::evaluate(pred, gt, eo);
@@ -66,6 +75,9 @@ int main(int argc, char** argv) {
                           {"median_s", times[times.size() / 2]},
                           {"min_s", times.front()},
                           {"max_s", times.back()},
+                          {"median_cpu_s", cpu[cpu.size() / 2]},
+                          {"per_scale_candidates", st.per_scale_candidates},
+                          {"per_scale_kept", st.per_scale_kept},
                           {"edges", pred.num_edges()},
                           {"B", {ev.counts.edges.precision(), ev.counts.edges.recall()}},
                           {"C", {ev.counts.behaviours.precision(), ev.counts.behaviours.recall()}}};

@@ -1,4 +1,9 @@
 // Training pieces and a tiny end-to-end train-and-predict run on a constructed T junction.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -6,8 +11,11 @@
 #include "sam/edges/phi_edge.hpp"
 #include "sam/edges/train.hpp"
 #include "sam/eval/evaluate.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
 #include "sam/nn/model_file.hpp"
 #include "sam/nn/runtime.hpp"
+#include "sam_test_paths.hpp"
 
 using namespace sam;
 using namespace sam::edges;
@@ -118,4 +126,32 @@ TEST(EdgeTrain, TinyTrainAndPredictFindsTheJunction) {
     auto ev = eval::evaluate(pred, m.gt, eo);
     EXPECT_GE(ev.counts.edges.recall(), 0.75) << ev.counts.edges.tp << "/" << ev.counts.edges.annotated;
     EXPECT_GE(ev.counts.edges.precision(), 0.75) << ev.counts.edges.tp << "/" << ev.counts.edges.predicted;
+
+    // The same through sam-read --nodes-from (the paper's (B)/(C) protocol), as a pipeline tool.
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("sam_edges_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    nn::write_model_file((dir / "edge.pt").string(), card, *model);
+    io::write_image(m.image, (dir / "map.png").string());
+    io::write_graphml(m.gt, (dir / "gt.graphml").string());
+    const std::string tool = std::string(sam::test::tools_dir) + "/sam-read/sam-read";
+    const std::string d = dir.string();
+    const int rc = std::system((tool + " --nodes-from " + d + "/gt.graphml --edge-model " + d + "/edge.pt " + d +
+                                "/map.png > " + d + "/out.graphml 2> " + d + "/err.txt").c_str());
+    ASSERT_EQ(WEXITSTATUS(rc), 0);
+    Sam out = io::read_graphml(d + "/out.graphml");
+    EXPECT_EQ(out.num_nodes(), m.gt.num_nodes());
+    EXPECT_EQ(out.num_edges(), pred.num_edges());
+    for (auto e : out.edges()) {
+        EXPECT_TRUE(out.edge(e).score.has_value());
+        EXPECT_TRUE(out.edge(e).scale.has_value());
+    }
+    EXPECT_NE(out.props().provenance.parameters.find("\"edges\""), std::string::npos);
+    EXPECT_NE(out.props().provenance.parameters.find("\"nodes_from\""), std::string::npos);
+    // A missing edge model is a runtime error; --nodes-from with --stage nodes a usage error.
+    EXPECT_EQ(WEXITSTATUS(std::system((tool + " --nodes-from " + d + "/gt.graphml --edge-model " + d + "/none.pt " + d +
+                                       "/map.png > /dev/null 2>&1").c_str())), 1);
+    EXPECT_EQ(WEXITSTATUS(std::system((tool + " --stage nodes --nodes-from " + d + "/gt.graphml " + d +
+                                       "/map.png > /dev/null 2>&1").c_str())), 2);
+    fs::remove_all(dir);
 }

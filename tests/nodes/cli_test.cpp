@@ -66,7 +66,8 @@ TEST_F(SamRead, ErrorsAndUsage) {
     EXPECT_EQ(run("--model " + d + "/bad.pt " + d + "/map.png"), 1);
     EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/missing.png"), 1);
     EXPECT_EQ(run(d + "/map.png"), 2);  // no model
-    EXPECT_EQ(run("--stage edges --model " + d + "/m.pt " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--stage bogus --model " + d + "/m.pt " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--stage nodes --nodes-from " + d + "/out.graphml --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--bogus"), 2);
     EXPECT_EQ(run("--help > /dev/null"), 0);
 }
