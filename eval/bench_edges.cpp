@@ -16,7 +16,9 @@
 #include "sam/eval/evaluate.hpp"
 #include "sam/nn/runtime.hpp"
 
-extern "C" const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+extern "C" {
+const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+}
 
 int main(int argc, char** argv) {
     CLI::App app{"Edge-stage benchmark on a 1000 x 400 map", "bench_edges"};

@@ -11,7 +11,9 @@
 #include "sam/edges/train.hpp"
 #include "sam/nn/runtime.hpp"
 
-extern "C" const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+extern "C" {
+const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
+}
 
 int main(int argc, char** argv) {
     CLI::App app{"(B)/(C) of an edge model on annotated maps", "eval_edges"};

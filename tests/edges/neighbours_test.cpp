@@ -31,15 +31,15 @@ TEST(Neighbours, NearestFirstAndCroppedAway) {
     // Node 6 is 200 px away: outside the 200 px window (half 100), dropped.
     ASSERT_EQ(s.size(), 5u);
     EXPECT_EQ(s[0].index, 1);
-    EXPECT_EQ(s[1].index, 2);
-    EXPECT_EQ(s[2].index, 3);
+    EXPECT_EQ(s[1].index, 3);  // 20 px north
+    EXPECT_EQ(s[2].index, 2);  // 30 px east
     EXPECT_EQ(s[3].index, 4);
     EXPECT_EQ(s[4].index, 5);
     EXPECT_TRUE(s[3].destination);
     // Input coordinates: 4 map px per input px about the middle (25, 25).
     EXPECT_NEAR(s[0].u, 25 + 10 / 4.0, 1e-9);
     EXPECT_NEAR(s[0].v, 25, 1e-9);
-    EXPECT_NEAR(s[2].v, 25 - 20 / 4.0, 1e-9);
+    EXPECT_NEAR(s[1].v, 25 - 20 / 4.0, 1e-9);
     // K limits the count; min_distance leaves near nodes to smaller scales.
     o.k = 2;
     EXPECT_EQ(select_neighbours(n, 0, o).size(), 2u);
@@ -64,7 +64,7 @@ TEST(Neighbours, AugmentationMovesNeighboursConsistently) {
     mir.mirror = true;  // east goes to west
     auto m = select_neighbours(n, 0, o, mir);
     EXPECT_NEAR(m[0].u, 25 - 2.5, 1e-9);
-    EXPECT_NEAR(m[2].v, 25 - 5, 1e-9);  // north stays north
+    EXPECT_NEAR(m[1].v, 25 - 5, 1e-9);  // north stays north
 }
 
 TEST(Neighbours, RasterisedChannelsAndMapFollowTheTransform) {
@@ -81,9 +81,9 @@ TEST(Neighbours, RasterisedChannelsAndMapFollowTheTransform) {
     EXPECT_FLOAT_EQ(x[3][25][27].item<float>(), 1.0f);    // node 1 at u = 27.5
     EXPECT_FLOAT_EQ(x[3 + 3][25][15].item<float>(), 0.5f);  // node 4 at u = 15
     EXPECT_FLOAT_EQ(x[3][25][15].item<float>(), 0.0f);
-    // Red block at map x 120..128 -> input u 30..32: red high, green low there.
-    EXPECT_GT(x[0][25][30].item<float>(), 0.9f);
-    EXPECT_LT(x[1][25][30].item<float>(), 0.1f);
+    // Red block at map x 120..128 -> input u 30..32 (bilinear: column 31 is inside it).
+    EXPECT_GT(x[0][25][31].item<float>(), 0.9f);
+    EXPECT_LT(x[1][25][31].item<float>(), 0.1f);
     // Mirrored: the block appears west, and so does neighbour 1.
     CropTransform mir;
     mir.mirror = true;
