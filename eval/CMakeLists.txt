@@ -14,3 +14,7 @@ if(SAM_WITH_TORCH AND TARGET sam_edges)
   target_link_libraries(eval_edges PRIVATE sam_edges CLI11::CLI11 jemalloc)
   target_precompile_headers(eval_edges REUSE_FROM bench_edges)
 endif()
+
+# Benchmarks: built with the project, never run by the tests (timings vary by machine).
+add_executable(bench_hungarian bench_hungarian.cpp)
+target_link_libraries(bench_hungarian PRIVATE sam_eval)

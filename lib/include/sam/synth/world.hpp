@@ -60,7 +60,7 @@ struct Door {
 struct Building {
     std::vector<Vec2> poly;  // corners counter-clockwise
     double height = 8.0;     // metres (shadow length, occlusion lean)
-    int roof = 0;            // roof colour class
+    int roof = 0;            // roof colour family: 0 grey, 1 white, 2 brick, 3 blue, 4 dark, 5 green
     bool occluder = false;   // tall building that leans over a junction in the satellite view
     Vec2 lean{0, 0};         // apparent roof displacement in the satellite view, metres
 };
@@ -89,17 +89,17 @@ struct World {
 
 // Parameter ranges of the generators (datasets/README.md lists the defaults).
 struct IndoorOptions {
-    int min_grid = 2, max_grid = 5;           // lattice columns (rows: 1 .. max_grid - 1)
+    int min_grid = 3, max_grid = 6;           // lattice columns (rows: 1 .. 3)
     double min_spacing = 9.0, max_spacing = 30.0;  // lattice spacing, metres
     double min_width = 1.6, max_width = 3.2;  // corridor width, metres
-    double extra_edge_p = 0.3;                // loops beyond the spanning tree
+    double extra_edge_p = 0.4;                // loops beyond the spanning tree
     double door_p = 0.55;                     // a room gets a door onto its corridor
     double hall_p = 0.35;                     // the floor has an open hall
     double exit_p = 0.4;                      // a dead end is an open exit instead
 };
 
 struct OutdoorOptions {
-    double min_extent = 450.0, max_extent = 800.0;  // metres (about 1 m per pixel)
+    double min_extent = 600.0, max_extent = 1000.0;  // metres (0.45-1 px per metre)
     double min_block = 70.0, max_block = 190.0;
     double min_width = 7.0, max_width = 14.0;       // road width, metres
     double water_p = 0.4;
