@@ -1,4 +1,4 @@
-add_executable(sam-train-export main.cpp)
-target_link_libraries(sam-train-export PRIVATE sam_cli sam_train jemalloc)
+add_executable(sam-train-export main.cpp edge_command.cpp)
+target_link_libraries(sam-train-export PRIVATE sam_cli sam_train sam_edges jemalloc)
 target_precompile_headers(sam-train-export PRIVATE <torch/torch.h>)
 install(TARGETS sam-train-export)

@@ -1,11 +1,13 @@
 // sam-train-export: trains a network and writes its model file (weights + JSON card).
 //   sam-train-export node --type sketch --data DIR_OR_MANIFEST [--val ...] -o model.pt
+//   sam-train-export edge --type sketch --data DIR_OR_MANIFEST [--val-maps NAME ...] -o edge.model
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "edge_command.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
@@ -127,8 +129,17 @@ int main(int argc, char** argv) {
     sam::cli::add_common_options(app, common);
     app.require_subcommand(1, 1);
     NodeCommand node;
-    node.setup(*app.add_subcommand("node", "Train phi_node (changepoint scorer)"));
+    auto* node_app = app.add_subcommand("node", "Train phi_node (changepoint scorer)");
+    node.setup(*node_app);
+    sam::train_export::EdgeCommand edge;
+    auto* edge_app = app.add_subcommand("edge", "Train phi_edge (multi-scale edge predictor with Sinkhorn)");
+    edge.setup(*edge_app);
     return sam::cli::run(app, argc, argv, [&] {
+        if (edge_app->parsed()) {
+            sam::cli::set_log_options(common, "sam-train-export edge");
+            return edge.run();
+        }
+        (void)node_app;
         sam::cli::set_log_options(common, "sam-train-export node");
         return node.run();
     });
