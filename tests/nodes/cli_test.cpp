@@ -67,7 +67,8 @@ TEST_F(SamRead, ErrorsAndUsage) {
     std::ofstream(d + "/bad.pt") << "not a model";
     EXPECT_EQ(run("--model " + d + "/bad.pt " + d + "/map.png"), 1);
     EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/missing.png"), 1);
-    EXPECT_EQ(run(d + "/map.png"), 2);  // no model
+    EXPECT_EQ(run("--stage nodes " + d + "/map.png -o " + d + "/default.graphml"), 0);  // the bundled sketch model
+    EXPECT_EQ(run("--type floorplan " + d + "/map.png"), 1);  // no bundled floor-plan model (yet)
     EXPECT_EQ(run("--stage bogus --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--stage nodes --nodes-from " + d + "/out.graphml --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--bogus"), 2);

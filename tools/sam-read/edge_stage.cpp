@@ -28,17 +28,17 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
     app.add_option("--edge-batch", o.batch, "Nodes per phi_edge forward pass")->capture_default_str();
 }
 
-std::string default_edge_model(const std::string& map_type) {
+std::string default_model(const std::string& map_type, const std::string& network) {
     namespace fs = std::filesystem;
-    const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "_edge.pt";
+    const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "_" + network + ".pt";
     std::vector<std::string> dirs;
     if (const char* env = std::getenv("SAM_MODEL_DIR")) dirs.emplace_back(env);
     dirs.emplace_back(SAM_INSTALL_MODEL_DIR);
     dirs.emplace_back(SAM_SOURCE_MODEL_DIR);
     for (const auto& d : dirs)
         if (!d.empty() && fs::exists(fs::path(d) / file)) return (fs::path(d) / file).string();
-    throw Error("no bundled edge model " + file + " (looked in $SAM_MODEL_DIR, " + SAM_INSTALL_MODEL_DIR + ", " +
-                SAM_SOURCE_MODEL_DIR + "); give --edge-model");
+    throw Error("no bundled " + network + " model " + file + " (looked in $SAM_MODEL_DIR, " + SAM_INSTALL_MODEL_DIR +
+                ", " + SAM_SOURCE_MODEL_DIR + "); give --" + network + "-model");
 }
 
 Sam read_nodes_from(const std::string& path) {
@@ -49,7 +49,7 @@ Sam read_nodes_from(const std::string& path) {
 
 void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
                     nlohmann::json& params) {
-    const std::string path = o.model.empty() ? default_edge_model(map_type) : o.model;
+    const std::string path = o.model.empty() ? default_model(map_type, "edge") : o.model;
     auto model = edges::load_edge_model(path);
     edges::PredictOptions po;
     po.threshold = o.threshold;

@@ -24,9 +24,10 @@ struct EdgeStageOptions {
 // Binds --edge-model, --nodes-from, --edge-threshold, --edge-scales.
 void add_edge_options(CLI::App& app, EdgeStageOptions& o);
 
-// The bundled edge model of a map type: <models dir>/<type>_edge.pt, where the models dir is
-// $SAM_MODEL_DIR, else the installed share directory, else the source tree's models/.
-std::string default_edge_model(const std::string& map_type);
+// The bundled model of a map type ("sketch" when empty) for a network ("node" or "edge"):
+// <type>_<network>.pt in $SAM_MODEL_DIR, the installed model folder, or the source tree's
+// models/. Throws sam::Error naming the places it looked.
+std::string default_model(const std::string& map_type, const std::string& network);
 
 // The nodes of a GraphML file, without its edges. Throws IoError / FormatError.
 Sam read_nodes_from(const std::string& path);

@@ -36,13 +36,15 @@ struct ReadOptions {
     int threads = 2;
     sam::nodes::NodeOptions nodes;
     sam::read::EdgeStageOptions edges;
+    // The bundled node models were tuned (threshold, cluster radius) with one pass per axis.
+    ReadOptions() { nodes.refine = 1; }
 };
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
 sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params) {
     using namespace sam;
-    if (o.node_model.empty()) throw UsageError("--model (the node model) is required");
-    nodes::NodeModel model = nodes::NodeModel::load(o.node_model);
+    const std::string model_path = o.node_model.empty() ? read::default_model(o.type, "node") : o.node_model;
+    nodes::NodeModel model = nodes::NodeModel::load(model_path);
     nodes::NodeOptions no = o.nodes;
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
     std::vector<cv::Point2d> destinations;
@@ -50,7 +52,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     const auto cps = nodes::predict_changepoints(image, model, no);
     cli::log(1, std::to_string(cps.size()) + " changepoints, " + std::to_string(destinations.size()) + " destinations");
     Sam sam = nodes::make_node_sam(cps, destinations, image.cols, image.rows, model.params.map_type);
-    params["node_model"] = {{"file", std::filesystem::path(o.node_model).filename().string()},
+    params["node_model"] = {{"file", std::filesystem::path(model_path).filename().string()},
                             {"map_type", model.params.map_type},
                             {"seed", model.card.contains("training") ? model.card["training"].value("seed", 0) : 0}};
     params["grid_step"] = no.grid_step > 0 ? no.grid_step : model.params.grid_step;
@@ -58,7 +60,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     params["cluster_radius"] = no.cluster_radius >= 0 ? no.cluster_radius : model.params.cluster_radius;
     params["scoring"] = o.per_patch ? "per-patch" : "dense";
     if (!o.per_patch) params["refine"] = no.refine;
-    sam.props().provenance.model = std::filesystem::path(o.node_model).filename().string();
+    sam.props().provenance.model = std::filesystem::path(model_path).filename().string();
     return sam;
 }
 
@@ -108,7 +110,8 @@ int main(int argc, char** argv) {
     app.add_option("--type", o.type, "Map type (sketch, floorplan, satellite): picks the bundled edge model")
         ->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
     sam::read::add_edge_options(app, o.edges);
-    app.add_option("--model,--node-model", o.node_model, "Node model file (sam-train-export node)");
+    app.add_option("--model,--node-model", o.node_model,
+                   "Node model file (sam-train-export node; default: the bundled model of --type)");
     app.add_option("--destinations", o.destinations, "Destination nodes: GraphML or text of 'x y' pixel positions");
     app.add_option("--threshold", o.nodes.threshold, "beta_cp (default: the model's)");
     app.add_option("--grid-step", o.nodes.grid_step, "Grid step in pixels (default: the model's)");
