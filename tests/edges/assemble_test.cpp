@@ -134,3 +134,49 @@ TEST(Assemble, BidirectionalAndValid) {
         }
     }
 }
+
+namespace sam::edges {
+namespace {
+
+CandidateEdge cand(int s, int d, int b, int slot, double score) {
+    CandidateEdge c;
+    c.src = s;
+    c.dst = d;
+    c.behaviour = b;
+    c.slot = slot;
+    c.score = score;
+    return c;
+}
+
+// Destinations keep one exit with a consistent pair; the structural constraint holds; with
+// drop_unpaired_edges(drop=true) the whole output validates.
+TEST(AssembleValidTest, DestinationsAndConstraintAfterConflicts) {
+    Sam sam;
+    sam.add_node(NodeKind::changepoint, 0, 50);     // 0
+    sam.add_node(NodeKind::changepoint, 50, 50);    // 1
+    sam.add_node(NodeKind::changepoint, 100, 50);   // 2
+    sam.add_node(NodeKind::destination, -50, 50);   // 3, at the corridor's west end
+    sam.add_node(NodeKind::changepoint, -50, 100);  // 4
+    const std::vector<CandidateEdge> edges = {
+        cand(0, 1, 1, 0, 0.9), cand(1, 2, 1, 0, 0.9),
+        cand(0, 2, 1, 0, 0.4),                         // same slot and behaviour as 0 -> 1 at node 0
+        cand(3, 0, 1, 0, 0.8), cand(3, 4, 1, 0, 0.3),  // a destination with two exits
+    };
+    const auto st = assemble(sam, edges);
+    for (const auto& i : validate(sam).issues) {
+        EXPECT_NE(i.code, "destination-out-degree") << i.where;
+        EXPECT_NE(i.code, "duplicate-behaviour") << i.where;
+    }
+    EXPECT_FALSE(sam.find_edge(0, 2));
+    drop_unpaired_edges(sam, true);
+    const auto report = validate(sam);
+    EXPECT_TRUE(report.valid()) << report.to_text();
+    EXPECT_FALSE(sam.find_edge(2, 0));
+    EXPECT_TRUE(sam.find_edge(3, 0));
+    EXPECT_FALSE(sam.find_edge(3, 4));
+    EXPECT_FALSE(sam.find_edge(4, 3));
+    EXPECT_GE(st.removed, 2u);
+}
+
+}  // namespace
+}  // namespace sam::edges

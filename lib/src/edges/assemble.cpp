@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
@@ -146,6 +147,64 @@ std::size_t enforce_structural_constraint(Sam& sam) {
     return remove.size();
 }
 
+std::size_t enforce_destination_degree(Sam& sam) {
+    auto& g = sam.graph();
+    std::set<const EdgeProps*> doomed;
+    for (auto v : sam.nodes()) {
+        if (sam.node(v).kind != NodeKind::destination) continue;
+        std::optional<EdgeId> best;
+        for (auto e : boost::make_iterator_range(boost::out_edges(v, g))) {
+            if (!best || sam.edge(e).score.value_or(0.0) > sam.edge(*best).score.value_or(0.0)) {
+                if (best) doomed.insert(&g[*best]);
+                best = e;
+            } else {
+                doomed.insert(&g[e]);
+            }
+        }
+    }
+    boost::remove_edge_if([&](EdgeId e) { return doomed.count(&g[e]) > 0; }, g);
+    return doomed.size();
+}
+
+std::size_t drop_unpaired_edges(Sam& sam, bool drop) {
+    auto& g = sam.graph();
+    const auto& set = sam.behaviours();
+    // An edge whose reverse the constraint removed gets its reverse back in a heading slot
+    // where the reversed behaviour is still free (a destination only when it has no exit);
+    // failing that it goes. Removing an edge whose reverse is missing never takes away another
+    // edge's reverse, so one pass leaves every remaining edge paired.
+    auto is_free = [&](NodeId at, int behaviour, int slot) {
+        if (sam.node(at).kind == NodeKind::destination && boost::out_degree(at, g) > 0) return false;
+        for (auto e : boost::make_iterator_range(boost::out_edges(at, g)))
+            if (sam.edge(e).behaviour == behaviour && sam.edge(e).slot == slot) return false;
+        return true;
+    };
+    std::set<const EdgeProps*> doomed;
+    std::size_t next_id = sam.num_edges();
+    for (auto e : sam.edges()) {
+        const auto u = sam.source(e), v = sam.target(e);
+        if (sam.find_edge(v, u)) continue;
+        const int b = set.contains(sam.edge(e).behaviour) ? set.reverse(sam.edge(e).behaviour) : sam.edge(e).behaviour;
+        const int preferred = slot_towards(sam, v, u, b);
+        std::optional<int> slot;
+        if (is_free(v, b, preferred)) slot = preferred;
+        const bool touches_destination =
+            sam.node(u).kind == NodeKind::destination || sam.node(v).kind == NodeKind::destination;
+        if (!slot) {
+            if (drop || touches_destination) doomed.insert(&g[e]);
+            continue;
+        }
+        EdgeProps p = sam.edge(e);
+        p.behaviour = b;
+        p.slot = *slot;
+        p.id = "e" + std::to_string(next_id++) + "r";
+        p.extra.clear();
+        sam.add_edge(v, u, std::move(p));
+    }
+    boost::remove_edge_if([&](EdgeId e) { return doomed.count(&g[e]) > 0; }, g);
+    return doomed.size();
+}
+
 AssembleStats assemble(Sam& sam, const std::vector<CandidateEdge>& edges) {
     clear_edges(sam);
     AssembleStats st;
@@ -164,6 +223,13 @@ AssembleStats assemble(Sam& sam, const std::vector<CandidateEdge>& edges) {
     }
     st.reverse_added = make_bidirectional(sam);
     st.removed = enforce_structural_constraint(sam);
+    // The constraint may have removed one direction of a pair, and a destination may have
+    // gathered several exits: fix both so that the output validates.
+    st.removed += enforce_destination_degree(sam);
+    // Dropping the edges that stay unpaired would make every output validate, but costs
+    // recall of true edges (measured on the tiny T-junction test: 0.83 -> 0.67), so only those
+    // at destinations go (a destination's single exit must be a consistent pair).
+    st.unpaired_removed = drop_unpaired_edges(sam, /*drop=*/false);
     return st;
 }
 

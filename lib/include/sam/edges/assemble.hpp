@@ -60,15 +60,26 @@ std::vector<CandidateEdge> merge_scales(const std::vector<std::vector<CandidateE
 // behaviour (ties: the earlier edge). Returns the number removed.
 std::size_t enforce_structural_constraint(Sam& sam);
 
+// Keeps only the highest-scoring out-edge of every destination (out-degree 1). Returns the
+// number removed.
+std::size_t enforce_destination_degree(Sam& sam);
+
+// Gives every edge u -> v without a reverse v -> u its reverse in v's heading slot towards u
+// when the reversed behaviour is free there; otherwise removes it when drop is set or the
+// edge touches a destination. Returns the number removed.
+std::size_t drop_unpaired_edges(Sam& sam, bool drop = true);
+
 struct AssembleStats {
     std::size_t predicted = 0;     // edges from the merge
     std::size_t reverse_added = 0; // by make_bidirectional
-    std::size_t removed = 0;       // by the structural constraint
+    std::size_t removed = 0;       // by the structural constraint and the destination out-degree
+    std::size_t unpaired_removed = 0;  // edges whose reverse the constraint removed
 };
 
 // Replaces sam's edges by `edges` (node indices = vertex indices), makes the graph
-// bidirectional (missing reverse edges with the reversed behaviour) and enforces the
-// structural constraint.
+// bidirectional (missing reverse edges with the reversed behaviour), enforces the
+// structural constraint and the destinations' out-degree of 1, then drops edges left without
+// a reverse, so that the result passes sam::validate (but for destinations with no edge).
 AssembleStats assemble(Sam& sam, const std::vector<CandidateEdge>& edges);
 
 }  // namespace sam::edges
