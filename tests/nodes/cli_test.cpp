@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <opencv2/imgproc.hpp>
 
 #include "sam/io/graphml.hpp"
@@ -15,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 struct SamRead : ::testing::Test {
-    fs::path dir = fs::temp_directory_path() / "sam_read_cli_test";
+    // Per process: ctest runs the cases of this fixture in parallel.
+    fs::path dir = fs::temp_directory_path() / ("sam_read_cli_test_" + std::to_string(::getpid()));
     std::string tool = std::string(sam::test::tools_dir) + "/sam-read/sam-read";
     void SetUp() override {
         fs::create_directories(dir);
