@@ -1,0 +1,17 @@
+# Evaluation targets; the benchmarks themselves are built by CMake (eval/CMakeLists.txt).
+#   make -C eval table1 [BUILD=../build] [REF=../../shared/data/reference] [MODELS=../models]
+#                       [OUT=out/table1] [THREADS=2]
+# Paths are relative to eval/. See eval/README.md.
+BUILD ?= ../build
+REF ?= $(or $(SAM_REFERENCE_DIR),../../shared/data/reference)
+MODELS ?= ../models
+OUT ?= out/table1
+THREADS ?= 2
+
+.PHONY: table1 regression
+
+table1:
+	BUILD='$(BUILD)' REF='$(REF)' MODELS='$(MODELS)' OUT='$(OUT)' THREADS='$(THREADS)' ./table1.sh
+
+regression:
+	./regression.sh --build '$(BUILD)' --ref '$(REF)' --models '$(MODELS)'
