@@ -74,6 +74,7 @@ prepare_reference() { # TYPE SUBDIR NAMES...
     for name in "$@"; do
         if [ ! -f "$dir/${name}_graph.json" ] || ! img=$(ref_image "$dir" "$name"); then
             log "$type: reference map $name not found under $dir: left out"
+            printf '%s ' "$name" >> "$OUT/$type/missing.txt"
             continue
         fi
         "$SAM_ANNOTATE" import "$dir/${name}_graph.json" --type "$type" -o "$OUT/$type/gt/$name.graphml" --overwrite
@@ -148,7 +149,11 @@ run_column() { # TYPE
         column_status "$type" nomodel "no model in $MODELS"
         return 0
     fi
-    column_status "$type" ok ""
+    if [ -s "$OUT/$type/missing.txt" ]; then
+        column_status "$type" ok "left out (not found under $REF): $(cat "$OUT/$type/missing.txt")"
+    else
+        column_status "$type" ok ""
+    fi
     log "$type: reading $(wc -l < "$OUT/$type/maps.tsv") maps"
     while IFS=$'\t' read -r name img gt; do
         if [ "$have_node" = 1 ]; then

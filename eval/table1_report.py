@@ -214,6 +214,8 @@ def main():
         c = cols[t]
         if c.status == "skip":
             print("%s: skipped: %s" % (t, c.message))
+        elif c.message and c.status == "ok":
+            print("%s: %s" % (t, c.message.strip()))
         for net in ("node", "edge"):
             if c.status != "skip" and not c.have[net]:
                 print("%s: no %s model (%s)" % (t, net, c.model_files[net]))
@@ -242,6 +244,8 @@ def main():
         c = cols[t]
         if c.status == "skip":
             notes.append("%s: skipped: %s." % (TITLES[t], c.message))
+        elif c.message and c.status == "ok":
+            notes.append("%s: %s." % (TITLES[t], c.message.strip()))
         for net in ("node", "edge"):
             if c.status != "skip" and not c.have[net]:
                 notes.append("%s: no %s model (`%s`)." % (TITLES[t], net, os.path.relpath(c.model_files[net], repo)))
@@ -252,7 +256,7 @@ def main():
     for t in ("sketch", "satellite"):
         evalmaps = split.get(t, "").split()
         for net in ("node", "edge"):
-            if cols[t].have[net]:
+            if cols[t].status != "skip" and cols[t].have[net]:
                 leak = sorted(set(evalmaps) & set(training_maps(read_card(cols[t].model_files[net]))))
                 if leak:
                     notes.append("%s: %s %s among the %s model's training maps: its figures there are not held out."
