@@ -153,5 +153,38 @@ TEST(EdgeTrain, TinyTrainAndPredictFindsTheJunction) {
                                        "/map.png > /dev/null 2>&1").c_str())), 1);
     EXPECT_EQ(WEXITSTATUS(std::system((tool + " --stage nodes --nodes-from " + d + "/gt.graphml " + d +
                                        "/map.png > /dev/null 2>&1").c_str())), 2);
+    // --draw writes an overlay beside the GraphML; a picture format it cannot write is a usage
+    // error found before any stage runs, leaving no output behind.
+    const std::string base = tool + " --nodes-from " + d + "/gt.graphml --edge-model " + d + "/edge.pt " + d + "/map.png";
+    ASSERT_EQ(WEXITSTATUS(std::system((base + " -o " + d + "/drawn.graphml --draw " + d + "/drawn.png 2>/dev/null").c_str())), 0);
+    const cv::Mat picture = io::read_image(d + "/drawn.png");
+    EXPECT_EQ(picture.cols, m.image.cols);
+    EXPECT_EQ(picture.rows, m.image.rows);
+    EXPECT_EQ(io::read_graphml(d + "/drawn.graphml").num_edges(), out.num_edges());
+    EXPECT_EQ(WEXITSTATUS(std::system((base + " -o " + d + "/bad.graphml --draw " + d + "/bad.jpg 2>/dev/null").c_str())), 2);
+    EXPECT_FALSE(fs::exists(dir / "bad.graphml"));
+    EXPECT_FALSE(fs::exists(dir / "bad.jpg"));
+    EXPECT_EQ(WEXITSTATUS(std::system((base + " --draw - > /dev/null 2>&1").c_str())), 2);
     fs::remove_all(dir);
+}
+
+TEST(EdgeTrain, SameSeedOnOneThreadGivesIdenticalWeights) {
+    nn::set_threads(1);
+    const auto m = t_junction();
+    EdgeTrainOptions o;
+    o.net = tiny();
+    o.seed = 11;
+    o.supcon_steps = 5;
+    o.supcon_batch = 8;
+    o.steps = 20;
+    o.batch = 8;
+    auto bytes_of = [&](const EdgeTrainOptions& opt) {
+        EdgeModel model(std::vector<PhiEdge>{train_phi_edge({m}, opt)});
+        return nn::serialize_model({{"model_type", "edge"}}, *model);
+    };
+    const auto first = bytes_of(o);
+    EXPECT_EQ(first, bytes_of(o));
+    auto other = o;
+    other.seed = 12;
+    EXPECT_NE(first, bytes_of(other));
 }

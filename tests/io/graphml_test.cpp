@@ -75,6 +75,22 @@ TEST(GraphmlTest, RoundTripIsByteExact) {
     EXPECT_EQ(back.node(5).extra.at("label"), "Room \"5\"");
 }
 
+TEST(GraphmlTest, WhitespaceRoundTripsAndControlCharactersCannotBreakTheXml) {
+    Sam sam = make_sample();
+    sam.props().provenance.parameters = "line one\nline two\r\n\tindented";
+    sam.node(2).extra["note"] = std::string("bell\a, escape\x1b, nul ") + '\0' + " end";
+    sam.node(3).id = "id with \n newline";
+    const std::string text = io::to_graphml(sam);
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        EXPECT_TRUE(u >= 0x20 || c == '\n') << "raw control character " << int(u) << " in the XML";
+    }
+    const Sam back = io::parse_graphml(text);  // throws FormatError on invalid XML
+    EXPECT_EQ(back.props().provenance.parameters, sam.props().provenance.parameters);
+    EXPECT_EQ(back.node(3).id, "id with \n newline");
+    EXPECT_EQ(back.node(2).extra.at("note"), "bell, escape, nul  end");
+}
+
 TEST(GraphmlTest, FormatDoubleIsShortestRoundTrip) {
     EXPECT_EQ(io::format_double(0.1), "0.1");
     EXPECT_EQ(io::format_double(310.39247311827955), "310.39247311827955");

@@ -2,6 +2,7 @@
 //   sam-read --model node.model --type sketch map.png > sam.graphml       (nodes, then edges)
 //   sam-read --stage nodes --model node.model map.png > nodes.graphml
 //   sam-read --nodes-from annotated.graphml --edge-model edge.model map.png (edges on given nodes)
+//   sam-read --type sketch map.png -o sam.graphml --draw sam.png            (and an overlay picture)
 // The stages run in order (nodes, then edges and post-processing); --stage names the last.
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sam/cli/runner.hpp"
+#include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
@@ -31,6 +33,7 @@ struct ReadOptions {
     std::string type;  // map type: picks the bundled edge model
     std::string node_model;
     std::string destinations;
+    std::string draw;  // overlay picture (.png or .svg), written after the GraphML
     bool overwrite = false;
     bool per_patch = false;
     int threads = 2;
@@ -70,6 +73,9 @@ int run(const ReadOptions& o) {
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
     if (o.input == "-" && o.edges.nodes_from == "-") throw UsageError("the map and --nodes-from cannot both be stdin");
     if (!o.edges.nodes_from.empty() && o.stage == "nodes") throw UsageError("--nodes-from replaces the nodes stage: use --stage edges");
+    if (o.draw == "-" && o.output == "-") throw UsageError("the GraphML and the --draw picture cannot both go to stdout");
+    // Checked before the (slow) stages run: a bad extension must not cost a whole read.
+    const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
     nn::set_threads(o.threads);
     const cv::Mat image = io::read_image(o.input);
     nlohmann::json params;
@@ -92,6 +98,11 @@ int run(const ReadOptions& o) {
     params["stage"] = o.stage;
     sam.props().provenance.parameters = params.dump();
     io::write_graphml(sam, o.output, o.overwrite || o.output == "-");
+    if (!o.draw.empty()) {
+        draw::DrawOptions dopt;
+        dopt.title = o.input == "-" ? std::string("sam-read") : std::filesystem::path(o.input).filename().string();
+        draw::write_scene(draw::sam_scene(image, sam, dopt), o.draw, draw_format, o.overwrite || o.draw == "-");
+    }
     return cli::exit_ok;
 }
 
@@ -120,7 +131,8 @@ int main(int argc, char** argv) {
     app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis")->capture_default_str();
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
-    app.add_flag("--overwrite", o.overwrite, "Replace an existing output file");
+    app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
+    app.add_flag("--overwrite", o.overwrite, "Replace existing output files");
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-read");
         return run(o);

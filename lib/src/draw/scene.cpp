@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sam/io/xml.hpp"
+
 namespace sam::draw {
 
 std::string to_hex(Color c) {
@@ -136,23 +138,6 @@ std::string num(double v) {
     return s;
 }
 
-std::string xml_escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-        case '&': out += "&amp;"; break;
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '"': out += "&quot;"; break;
-        case '\'': out += "&apos;"; break;
-        default:
-            // Control characters are not allowed in XML 1.0 text.
-            if (static_cast<unsigned char>(c) >= 0x20 || c == '\t') out += c;
-        }
-    }
-    return out;
-}
-
 // OpenCV's anti-aliased strokes of integer thickness t cover about t + 1 pixels; SVG strokes
 // get that width so that both outputs look alike.
 double svg_width(double w) { return thickness(w) + 1.0; }
@@ -199,7 +184,7 @@ struct Svg {
         if (t.halo)
             out << " stroke=\"" << to_hex(*t.halo) << "\" stroke-width=\"" << num(std::max(1.0, t.size / 4.0))
                 << "\" paint-order=\"stroke\" stroke-linejoin=\"round\"";
-        out << ">" << xml_escape(t.text) << "</text>\n";
+        out << ">" << io::xml_escape(t.text) << "</text>\n";
     }
 };
 

@@ -1,4 +1,4 @@
-add_library(sam_io file.cpp graphml.cpp reference_json.cpp image.cpp)
+add_library(sam_io file.cpp graphml.cpp reference_json.cpp image.cpp xml.cpp)
 target_include_directories(sam_io PUBLIC ${SAM_INCLUDE_DIR})
 target_link_libraries(sam_io PUBLIC sam_graph ${OpenCV_LIBS} PRIVATE EXPAT::EXPAT nlohmann_json::nlohmann_json)
 target_include_directories(sam_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

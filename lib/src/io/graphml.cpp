@@ -11,6 +11,8 @@
 
 #include <expat.h>
 
+#include "sam/io/xml.hpp"
+
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
 
@@ -27,22 +29,6 @@ std::string format_double(double v) {
 namespace {
 
 // ---------------------------------------------------------------- writing
-
-std::string escape(const std::string& s) {
-    std::string out;
-    out.reserve(s.size());
-    for (char c : s) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
 
 struct KeyDef {
     const char* id;
@@ -81,7 +67,7 @@ constexpr KeyDef edge_keys[] = {
 };
 
 void data(std::ostream& out, const char* indent, const std::string& key, const std::string& value) {
-    out << indent << "<data key=\"" << escape(key) << "\">" << escape(value) << "</data>\n";
+    out << indent << "<data key=\"" << xml_escape(key) << "\">" << xml_escape(value) << "</data>\n";
 }
 
 }  // namespace
@@ -107,7 +93,7 @@ void write_graphml(const Sam& sam, std::ostream& out) {
            "xsi:schemaLocation=\"http://graphml.graphdrawing.org/xmlns "
            "http://graphml.graphdrawing.org/xmlns/1.0/graphml.xsd\">\n";
     auto key_line = [&](const std::string& id, const char* domain, const std::string& name, const char* type) {
-        out << "  <key id=\"" << escape(id) << "\" for=\"" << domain << "\" attr.name=\"" << escape(name)
+        out << "  <key id=\"" << xml_escape(id) << "\" for=\"" << domain << "\" attr.name=\"" << xml_escape(name)
             << "\" attr.type=\"" << type << "\"/>\n";
     };
     for (const auto& k : graph_keys) key_line(k.id, k.domain, k.name, k.type);
@@ -139,7 +125,7 @@ void write_graphml(const Sam& sam, std::ostream& out) {
     const char* di = "      ";
     for (auto v : sam.nodes()) {
         const auto& n = sam.node(v);
-        out << "    <node id=\"" << escape(n.id) << "\">\n";
+        out << "    <node id=\"" << xml_escape(n.id) << "\">\n";
         data(out, di, "n_kind", to_string(n.kind));
         data(out, di, "n_x", format_double(n.x));
         data(out, di, "n_y", format_double(n.y));
@@ -151,8 +137,8 @@ void write_graphml(const Sam& sam, std::ostream& out) {
     }
     for (auto e : sam.edges()) {
         const auto& ep = sam.edge(e);
-        out << "    <edge id=\"" << escape(ep.id) << "\" source=\"" << escape(sam.node(sam.source(e)).id)
-            << "\" target=\"" << escape(sam.node(sam.target(e)).id) << "\">\n";
+        out << "    <edge id=\"" << xml_escape(ep.id) << "\" source=\"" << xml_escape(sam.node(sam.source(e)).id)
+            << "\" target=\"" << xml_escape(sam.node(sam.target(e)).id) << "\">\n";
         data(out, di, "e_behaviour", set.contains(ep.behaviour) ? set.name(ep.behaviour) : std::to_string(ep.behaviour));
         data(out, di, "e_slot", std::to_string(ep.slot));
         if (ep.score) data(out, di, "e_score", format_double(*ep.score));

@@ -8,6 +8,7 @@
 
 #include "sam/error.hpp"
 #include "sam/io/graphml.hpp"
+#include "sam/io/xml.hpp"
 #include "sam/osm/osm.hpp"
 
 namespace sam::osm {
@@ -22,29 +23,6 @@ void geo_of(const Sam& sam, const GeoFrame& frame, NodeId v, double& x, double& 
     } else {
         frame.pixel_to_crs(n.x, n.y, x, y);
     }
-}
-
-std::string xml_escape(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-        switch (c) {
-            case '&':
-                o += "&amp;";
-                break;
-            case '<':
-                o += "&lt;";
-                break;
-            case '>':
-                o += "&gt;";
-                break;
-            case '"':
-                o += "&quot;";
-                break;
-            default:
-                o += c;
-        }
-    }
-    return o;
 }
 
 }  // namespace
@@ -113,7 +91,7 @@ std::string to_osmnx_graphml(const Sam& sam) {
     o << "  <graph edgedefault=\"directed\">\n";
     const auto& gp = sam.props();
     auto gdata = [&](const char* k, const std::string& v) {
-        o << "    <data key=\"" << k << "\">" << xml_escape(v) << "</data>\n";
+        o << "    <data key=\"" << k << "\">" << io::xml_escape(v) << "</data>\n";
     };
     gdata("crs", ref.crs);
     gdata("created_with", "sam-annotate");
@@ -134,7 +112,7 @@ std::string to_osmnx_graphml(const Sam& sam) {
         for (auto [e, end] = boost::in_edges(v, g); e != end; ++e) nb.insert(boost::source(*e, g));
         o << "    <node id=\"" << v << "\">\n";
         auto nd = [&](const char* k, const std::string& val) {
-            o << "      <data key=\"" << k << "\">" << xml_escape(val) << "</data>\n";
+            o << "      <data key=\"" << k << "\">" << io::xml_escape(val) << "</data>\n";
         };
         nd("y", io::format_double(y));
         nd("x", io::format_double(x));
@@ -169,7 +147,7 @@ std::string to_osmnx_graphml(const Sam& sam) {
         const bool oneway = !sam.find_edge(t, s).has_value();
         o << "    <edge source=\"" << s << "\" target=\"" << t << "\" id=\"" << key << "\">\n";
         auto ed = [&](const char* k, const std::string& val) {
-            o << "      <data key=\"e_" << k << "\">" << xml_escape(val) << "</data>\n";
+            o << "      <data key=\"e_" << k << "\">" << io::xml_escape(val) << "</data>\n";
         };
         ed("osmid", osmid);
         ed("length", length);
