@@ -152,6 +152,36 @@ void splice_pass_through(RoadNetwork& net) {
     }
 }
 
+// Appends road to out cut at the vertices `cuts` (sorted indices into road.line, interior),
+// each cut becoming a new node of `kind`; no cuts appends the road unchanged.
+void split_road(RoadNetwork& net, Road road, const std::vector<std::size_t>& cuts, RoadNodeKind kind,
+                std::vector<Road>& out) {
+    if (cuts.empty()) {
+        out.push_back(std::move(road));
+        return;
+    }
+    std::size_t start = 0;
+    int from = road.from;
+    for (std::size_t k = 0; k <= cuts.size(); ++k) {
+        const std::size_t end = k < cuts.size() ? cuts[k] : road.line.size() - 1;
+        int to = road.to;
+        if (k < cuts.size()) {
+            RoadNode cut;
+            cut.kind = kind;
+            cut.pos = road.line[end];
+            to = static_cast<int>(net.nodes.size());
+            net.nodes.push_back(cut);
+        }
+        Road piece = road;
+        piece.line.assign(road.line.begin() + static_cast<long>(start), road.line.begin() + static_cast<long>(end) + 1);
+        piece.from = from;
+        piece.to = to;
+        out.push_back(std::move(piece));
+        from = to;
+        start = end;
+    }
+}
+
 void split_bends(RoadNetwork& net, const NetworkOptions& opt) {
     if (opt.bend_angle_deg <= 0) return;
     std::vector<Road> out;
@@ -182,31 +212,7 @@ void split_bends(RoadNetwork& net, const NetworkOptions& opt) {
             if (!near) chosen.push_back(c.i);
         }
         std::sort(chosen.begin(), chosen.end());
-        if (chosen.empty()) {
-            out.push_back(std::move(road));
-            continue;
-        }
-        std::size_t start = 0;
-        int from = road.from;
-        for (std::size_t k = 0; k <= chosen.size(); ++k) {
-            const std::size_t end = k < chosen.size() ? chosen[k] : road.line.size() - 1;
-            int to = road.to;
-            if (k < chosen.size()) {
-                RoadNode bend;
-                bend.kind = RoadNodeKind::bend;
-                bend.pos = road.line[end];
-                to = static_cast<int>(net.nodes.size());
-                net.nodes.push_back(bend);
-            }
-            Road piece = road;
-            piece.line.assign(road.line.begin() + static_cast<long>(start),
-                              road.line.begin() + static_cast<long>(end) + 1);
-            piece.from = from;
-            piece.to = to;
-            out.push_back(std::move(piece));
-            from = to;
-            start = end;
-        }
+        split_road(net, std::move(road), chosen, RoadNodeKind::bend, out);
     }
     net.roads = std::move(out);
 }
@@ -244,27 +250,7 @@ void split_curves(RoadNetwork& net, const NetworkOptions& opt) {
     for (auto& road : net.roads) {
         std::vector<std::size_t> cuts;
         curve_splits(road.line, 0, road.line.size() - 1, opt.max_deviation_m, cuts);
-        std::size_t start = 0;
-        int from = road.from;
-        for (std::size_t k = 0; k <= cuts.size(); ++k) {
-            const std::size_t end = k < cuts.size() ? cuts[k] : road.line.size() - 1;
-            int to = road.to;
-            if (k < cuts.size()) {
-                RoadNode w;
-                w.kind = RoadNodeKind::waypoint;
-                w.pos = road.line[end];
-                to = static_cast<int>(net.nodes.size());
-                net.nodes.push_back(w);
-            }
-            Road piece = road;
-            piece.line.assign(road.line.begin() + static_cast<long>(start),
-                              road.line.begin() + static_cast<long>(end) + 1);
-            piece.from = from;
-            piece.to = to;
-            out.push_back(std::move(piece));
-            from = to;
-            start = end;
-        }
+        split_road(net, std::move(road), cuts, RoadNodeKind::waypoint, out);
     }
     net.roads = std::move(out);
 }
