@@ -54,6 +54,15 @@ TEST_F(SamRead, FileInGraphmlOut) {
         }
 }
 
+TEST_F(SamRead, ScoresHeatMapHasTheMapsSize) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt " + d + "/map.png -o " + d + "/n.graphml --scores " + d + "/s.png"), 0);
+    const cv::Mat heat = sam::io::read_image(d + "/s.png");
+    const cv::Mat map = sam::io::read_image(d + "/map.png");
+    EXPECT_EQ(heat.size(), map.size());
+    EXPECT_GT(cv::norm(heat, map, cv::NORM_L1), 0.0);  // not the map itself
+}
+
 TEST_F(SamRead, StdinToStdoutIsDeterministic) {
     const auto d = dir.string();
     ASSERT_EQ(run("--model " + d + "/m.pt - < " + d + "/map.png > " + d + "/a.graphml"), 0);
@@ -70,7 +79,10 @@ TEST_F(SamRead, ErrorsAndUsage) {
     EXPECT_EQ(run("--model " + d + "/bad.pt " + d + "/map.png"), 1);
     EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/missing.png"), 1);
     EXPECT_EQ(run("--stage nodes " + d + "/map.png -o " + d + "/default.graphml"), 0);  // the bundled sketch model
-    EXPECT_EQ(run("--type floorplan " + d + "/map.png"), 1);  // no bundled floor-plan model (yet)
+    EXPECT_EQ(run("--model " + d + "/m.pt --edge-model " + d + "/missing.pt " + d + "/map.png"), 1);
+    EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --scores " + d + "/s.jpg " + d + "/map.png -o " + d + "/x.graphml"), 2);
+    EXPECT_FALSE(fs::exists(dir / "x.graphml"));
+    EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --scores - " + d + "/map.png"), 2);  // two outputs on stdout
     EXPECT_EQ(run("--stage bogus --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--stage nodes --nodes-from " + d + "/out.graphml --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--bogus"), 2);

@@ -33,7 +33,8 @@ struct ReadOptions {
     std::string type;  // map type: picks the bundled edge model
     std::string node_model;
     std::string destinations;
-    std::string draw;  // overlay picture (.png or .svg), written after the GraphML
+    std::string draw;    // overlay picture (.png or .svg), written after the GraphML
+    std::string scores;  // node score heat map (.png)
     bool overwrite = false;
     bool per_patch = false;
     int threads = 2;
@@ -52,7 +53,12 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
     std::vector<cv::Point2d> destinations;
     if (!o.destinations.empty()) destinations = nodes::read_destinations(o.destinations);
-    const auto cps = nodes::predict_changepoints(image, model, no);
+    nodes::ScoreGrid grid;
+    const auto cps = nodes::predict_changepoints(image, model, no, &grid);
+    if (!o.scores.empty()) {
+        const double threshold = no.threshold >= 0 ? no.threshold : model.params.threshold;
+        io::write_image(nodes::score_heatmap(image, grid, threshold), o.scores, o.overwrite || o.scores == "-");
+    }
     cli::log(1, std::to_string(cps.size()) + " changepoints, " + std::to_string(destinations.size()) + " destinations");
     Sam sam = nodes::make_node_sam(cps, destinations, image.cols, image.rows, model.params.map_type);
     params["node_model"] = {{"file", std::filesystem::path(model_path).filename().string()},
@@ -73,7 +79,12 @@ int run(const ReadOptions& o) {
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
     if (o.input == "-" && o.edges.nodes_from == "-") throw UsageError("the map and --nodes-from cannot both be stdin");
     if (!o.edges.nodes_from.empty() && o.stage == "nodes") throw UsageError("--nodes-from replaces the nodes stage: use --stage edges");
-    if (o.draw == "-" && o.output == "-") throw UsageError("the GraphML and the --draw picture cannot both go to stdout");
+    if ((o.draw == "-" || o.scores == "-") && o.output == "-")
+        throw UsageError("the GraphML and a --draw/--scores picture cannot both go to stdout");
+    if (o.draw == "-" && o.scores == "-") throw UsageError("--draw and --scores cannot both go to stdout");
+    if (!o.scores.empty() && !o.edges.nodes_from.empty()) throw UsageError("--scores needs the nodes stage: not with --nodes-from");
+    if (!o.scores.empty() && o.scores != "-" && std::filesystem::path(o.scores).extension() != ".png")
+        throw UsageError("--scores writes PNG: give a .png file name");
     // Checked before the (slow) stages run: a bad extension must not cost a whole read.
     const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
     nn::set_threads(o.threads);
@@ -131,6 +142,7 @@ int main(int argc, char** argv) {
     app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis")->capture_default_str();
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
+    app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing output files");
     return sam::cli::run(app, argc, argv, [&] {

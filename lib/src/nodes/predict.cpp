@@ -210,16 +210,53 @@ std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const Clus
     return out;
 }
 
-std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options) {
+std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options,
+                                              ScoreGrid* grid_out) {
     const auto& p = model.params;
     const double step = options.grid_step > 0 ? options.grid_step : p.grid_step;
-    ScoreGrid grid = score_grid(image, model, step, options.mode, options.batch, options.refine);
+    ScoreGrid local;
+    ScoreGrid& grid = grid_out ? *grid_out : local;
+    grid = score_grid(image, model, step, options.mode, options.batch, options.refine);
     ClusterOptions c;
     c.threshold = options.threshold >= 0 ? options.threshold : p.threshold;
     c.radius = options.cluster_radius >= 0 ? options.cluster_radius : p.cluster_radius;
     c.min_convexity = options.min_convexity >= 0 ? options.min_convexity : p.min_convexity;
     c.min_size = options.min_cluster_size;
     return grow_compact_clusters(grid, c);
+}
+
+cv::Mat score_heatmap(const cv::Mat& image, const ScoreGrid& grid, double threshold) {
+    if (image.empty() || grid.cols == 0 || grid.rows == 0) throw std::invalid_argument("score_heatmap: empty image or grid");
+    cv::Mat grey, base;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(grey, CV_8U, 0.5, 127.5);  // washed out, so that the scores stand out
+    cv::cvtColor(grey, base, cv::COLOR_GRAY2BGR);
+    // Grid point (c, r) sits at pixel (c step, r step): resample with that geometry.
+    const cv::Mat scores(grid.rows, grid.cols, CV_32F, const_cast<float*>(grid.scores.data()));
+    cv::Mat map_x(image.rows, image.cols, CV_32F), map_y(image.rows, image.cols, CV_32F);
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x) {
+            map_x.at<float>(y, x) = static_cast<float>(x / grid.step);
+            map_y.at<float>(y, x) = static_cast<float>(y / grid.step);
+        }
+    cv::Mat up;
+    cv::remap(scores, up, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::Mat up8, colour;
+    up.convertTo(up8, CV_8U, 255.0);
+    cv::applyColorMap(up8, colour, cv::COLORMAP_VIRIDIS);
+    cv::Mat out(image.size(), CV_8UC3);
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x) {
+            const float a = std::clamp(up.at<float>(y, x), 0.0f, 1.0f) * 0.85f;
+            const auto& b = base.at<cv::Vec3b>(y, x);
+            const auto& c = colour.at<cv::Vec3b>(y, x);
+            for (int k = 0; k < 3; ++k) out.at<cv::Vec3b>(y, x)[k] = cv::saturate_cast<uchar>((1 - a) * b[k] + a * c[k]);
+        }
+    cv::Mat above = up >= threshold;
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(above, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(out, contours, -1, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+    return out;
 }
 
 Sam make_node_sam(const std::vector<ScoredPoint>& changepoints, const std::vector<cv::Point2d>& destinations,

@@ -64,8 +64,15 @@ ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, S
 // cluster, in decreasing score order. Deterministic (ties broken by grid index).
 std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const ClusterOptions& options);
 
-// Score, threshold and cluster: the changepoints of a map.
-std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options);
+// Score, threshold and cluster: the changepoints of a map. With grid_out, also hands back the
+// score grid the clusters were grown on.
+std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& model, const NodeOptions& options,
+                                              ScoreGrid* grid_out = nullptr);
+
+// The score grid as a picture the size of the map: the map washed out to grey, scores drawn
+// over it with a perceptual colour map (transparent at 0, opaque yellow at 1), and the points
+// at or above threshold outlined; for looking at what phi_node sees (sam-read --scores).
+cv::Mat score_heatmap(const cv::Mat& image, const ScoreGrid& grid, double threshold);
 
 // A SAM with the changepoints (score set, ids "c<i>") and then the destinations (ids "d<i>"),
 // image size and map type filled in; no edges.
