@@ -53,6 +53,30 @@ void check_radii(double radius) {
 TEST(Sampler, SketchRadius15) { check_radii(15); }
 TEST(Sampler, SatelliteRadius2_5) { check_radii(2.5); }
 
+TEST(Sampler, RouteNegativesLieOnTheRoutesAwayFromChangepoints) {
+    auto m = sam::test::corridor_map(4);
+    const int y = static_cast<int>(m.changepoints.front().y);
+    m.routes = {{{15.0, double(y)}, {m.image.cols - 15.0, double(y)}}};  // the main corridor
+    SamplerOptions o;
+    o.positive_radius = 10;
+    o.hard_fraction = 0;
+    o.structure_fraction = 0;
+    o.route_fraction = 1.0;
+    const auto samples = sample_points({m}, o, 3);
+    int neg = 0;
+    for (const auto& s : samples) {
+        if (s.label == 1) continue;
+        ++neg;
+        EXPECT_LE(std::abs(s.point.y - y), o.route_jitter + 1e-9);
+        EXPECT_GE(s.point.x, 15.0 - o.route_jitter - 1e-9);
+        EXPECT_GE(nearest(m.changepoints, s.point), o.margin());
+    }
+    EXPECT_NEAR(neg, 1.2 * 60 * m.changepoints.size(), 2);
+    // Maps without routes (reference JSON with no edges) fall back to the other kinds.
+    m.routes.clear();
+    EXPECT_EQ(sample_points({m}, o, 3).size(), samples.size());
+}
+
 TEST(Sampler, DeterministicForASeed) {
     std::vector<TrainingMap> maps{sam::test::corridor_map(3)};
     auto a = sample_points(maps, {}, 7), b = sample_points(maps, {}, 7), c = sample_points(maps, {}, 8);

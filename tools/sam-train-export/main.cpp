@@ -55,6 +55,9 @@ struct NodeCommand {
         app.add_option("--scale", scale, "Input scale (map resized before patches are taken; default 1/3)")->capture_default_str();
         app.add_option("--patch", patch, "Patch size in scaled pixels (odd)")->capture_default_str();
         app.add_option("--positives", train.sampler.positives_per_changepoint, "Positives per changepoint")->capture_default_str();
+        app.add_option("--route-negatives", train.sampler.route_fraction,
+                       "Fraction of negatives drawn on the annotated routes (edges), away from changepoints")
+            ->check(CLI::Range(0.0, 0.7))->capture_default_str();
         app.add_option("--seed", train.seed, "Random seed")->capture_default_str();
         app.add_option("--threads", train.threads, "LibTorch threads")->capture_default_str();
         app.add_option("--checkpoint", train.checkpoint, "Checkpoint file, written every --checkpoint-every steps");

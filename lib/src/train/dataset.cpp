@@ -48,6 +48,11 @@ TrainingMap load_map(const std::string& image_path, const std::string& graph_pat
         const auto& n = sam.node(v);
         (n.kind == NodeKind::changepoint ? m.changepoints : m.destinations).emplace_back(n.x, n.y);
     }
+    for (EdgeId e : sam.edges()) {
+        const auto& a = sam.node(sam.source(e));
+        const auto& b = sam.node(sam.target(e));
+        m.routes.emplace_back(cv::Point2d(a.x, a.y), cv::Point2d(b.x, b.y));
+    }
     return m;
 }
 

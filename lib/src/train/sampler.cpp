@@ -57,7 +57,11 @@ std::vector<Sample> sample_points(const std::vector<TrainingMap>& maps, const Sa
                 const auto& c = map.changepoints[static_cast<std::size_t>(unit(rng) * map.changepoints.size()) % map.changepoints.size()];
                 const double r = margin + o.hard_width * unit(rng), a = 2 * std::numbers::pi * unit(rng);
                 p = {c.x + r * std::cos(a), c.y + r * std::sin(a)};
-            } else if (kind < o.hard_fraction + o.structure_fraction && !structure.empty()) {
+            } else if (kind < o.hard_fraction + o.route_fraction && !map.routes.empty()) {
+                const auto& [a, b] = map.routes[static_cast<std::size_t>(unit(rng) * map.routes.size()) % map.routes.size()];
+                const double t = unit(rng);
+                p = a + t * (b - a) + cv::Point2d(o.route_jitter * (2 * unit(rng) - 1), o.route_jitter * (2 * unit(rng) - 1));
+            } else if (kind < o.hard_fraction + o.route_fraction + o.structure_fraction && !structure.empty()) {
                 const auto& s = structure[static_cast<std::size_t>(unit(rng) * structure.size()) % structure.size()];
                 p = {s.x + 2 * unit(rng) - 1, s.y + 2 * unit(rng) - 1};
             } else {

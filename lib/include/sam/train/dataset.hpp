@@ -15,6 +15,9 @@ struct TrainingMap {
     cv::Mat image;       // 8-bit BGR
     std::vector<cv::Point2d> changepoints;
     std::vector<cv::Point2d> destinations;
+    // The annotated edges as segments (start, end), one per edge: the routes a robot takes,
+    // where the sampler draws negatives that look like changepoints' surroundings.
+    std::vector<std::pair<cv::Point2d, cv::Point2d>> routes;
 };
 
 // Maps from `source`:

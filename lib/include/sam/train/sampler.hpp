@@ -1,7 +1,9 @@
 // Training points for phi_node (SYSTEM.md section 3): positives uniformly within
 // positive_radius of each annotated changepoint, negatives elsewhere, negative_ratio times as
-// many, mixing hard negatives near junctions (an annulus around changepoints), negatives on
-// drawn structure (ink / road pixels away from changepoints) and uniform ones.
+// many, mixing hard negatives near junctions (an annulus around changepoints), negatives on the
+// annotated routes (corridor and road middles away from changepoints: without them a network
+// learns "corridor" rather than "changepoint"), negatives on drawn structure (ink / road pixels
+// away from changepoints) and uniform ones.
 #pragma once
 
 #include <cstdint>
@@ -18,9 +20,11 @@ struct SamplerOptions {
     int positives_per_changepoint = 60;
     double negative_ratio = 1.2;
     double negative_margin = 0;         // min distance of a negative from a changepoint; 0 = max(1.5 r, r + 5)
-    double hard_fraction = 0.4;         // annulus [margin, margin + hard_width] around changepoints
+    double hard_fraction = 0.3;         // annulus [margin, margin + hard_width] around changepoints
     double hard_width = 40;
-    double structure_fraction = 0.3;    // on pixels unlike the map's background
+    double route_fraction = 0.3;        // on the annotated edges' segments, jittered by route_jitter
+    double route_jitter = 3;            // native px
+    double structure_fraction = 0.2;    // on pixels unlike the map's background
     double margin() const { return negative_margin > 0 ? negative_margin : std::max(1.5 * positive_radius, positive_radius + 5); }
 };
 
