@@ -69,13 +69,14 @@ fi
 mkdir -p "$OUT"
 
 # Thresholds of a set as sam-eval arguments, from lines "SET TASK MIN_PRECISION MIN_RECALL"
-# ('-' = no gate); MODE paper takes tasks B and C, end-to-end takes A, e2e-B and e2e-C.
+# ('-' = no gate); MODE paper takes tasks B and C, end-to-end A, e2e-B and e2e-C, nodes A.
 gates() { # SET MODE
     awk -v set="$1" -v mode="$2" '
         /^[[:space:]]*(#|$)/ { next }
         $1 == set {
             t = $2
             if (mode == "paper" && t != "B" && t != "C") next
+            if (mode == "nodes" && t != "A") next
             if (mode == "end-to-end") { if (t == "A") {} else if (t ~ /^e2e-[BC]$/) t = substr(t, 5); else next }
             if ($3 != "-") p = p (p == "" ? "" : ",") t "=" $3
             if ($4 != "-") r = r (r == "" ? "" : ",") t "=" $4
@@ -92,7 +93,8 @@ figures() { # SET MODE JSON
 import json, sys
 s, mode, path = sys.argv[1:]
 tot = json.load(open(path))["total"]
-tasks = [("B", "B"), ("C", "C")] if mode == "paper" else [("A", "A"), ("e2e-B", "B"), ("e2e-C", "C")]
+tasks = {"paper": [("B", "B"), ("C", "C")], "nodes": [("A", "A")],
+         "end-to-end": [("A", "A"), ("e2e-B", "B"), ("e2e-C", "C")]}[mode]
 for name, key in tasks:
     c = tot[key]
     print(s, name, "%.3f" % c["precision"], "%.3f" % c["recall"], c["tp"], c["predicted"], c["annotated"])
@@ -133,7 +135,18 @@ misses=()
 t_start=$(date +%s)
 for set in sketch-ref sketch-synth floorplan-synth satellite-ref; do
     type=${set%-*}
-    if [ ! -f "$MODELS/${type}_node.pt" ] || [ ! -f "$MODELS/${type}_edge.pt" ]; then
+    # What the type's models allow: both, the whole read and the paper's protocol; an edge model
+    # alone, the paper's protocol (B, C); a node model alone, the nodes (A).
+    modes=
+    if [ -f "$MODELS/${type}_node.pt" ] && [ -f "$MODELS/${type}_edge.pt" ]; then
+        modes="end-to-end paper"
+    elif [ -f "$MODELS/${type}_edge.pt" ]; then
+        modes=paper
+        log "$set: no node model $MODELS/${type}_node.pt: tasks A, e2e-B, e2e-C not gated"
+    elif [ -f "$MODELS/${type}_node.pt" ]; then
+        modes=nodes
+        log "$set: no edge model $MODELS/${type}_edge.pt: only task A gated"
+    else
         log "SKIP $set: no $type model ($MODELS/${type}_node.pt, ${type}_edge.pt)"
         summary+=("$set: skipped (no $type model)")
         continue
@@ -149,30 +162,33 @@ for set in sketch-ref sketch-synth floorplan-synth satellite-ref; do
     fi
     d=$OUT/$set
     gated=$((gated + 1))
-    : > "$d/paper.csv"
-    : > "$d/end-to-end.csv"
     ok=1
+    for mode in $modes; do : > "$d/$mode.csv"; done
     while IFS=$'\t' read -r name img gt; do
-        if ! "$SAM_READ" -q --type "$type" --threads "$THREADS" --destinations "$gt" "$img" \
-                -o "$d/pred/$name.e2e.graphml" --overwrite < /dev/null ||
-           ! "$SAM_READ" -q --type "$type" --threads "$THREADS" --nodes-from "$gt" "$img" \
-                -o "$d/pred/$name.paper.graphml" --overwrite < /dev/null; then
-            log "FAIL $set: sam-read failed on $img"
-            ok=0
-            continue
-        fi
-        echo "$d/pred/$name.e2e.graphml,$gt,$name" >> "$d/end-to-end.csv"
-        echo "$d/pred/$name.paper.graphml,$gt,$name" >> "$d/paper.csv"
+        for mode in $modes; do
+            case $mode in
+            end-to-end) args=(--destinations "$gt") ;;
+            paper) args=(--nodes-from "$gt") ;;
+            nodes) args=(--stage nodes --destinations "$gt") ;;
+            esac
+            if ! "$SAM_READ" -q --type "$type" --threads "$THREADS" "${args[@]}" "$img" \
+                    -o "$d/pred/$name.$mode.graphml" --overwrite < /dev/null; then
+                log "FAIL $set: sam-read ${args[*]} failed on $img"
+                ok=0
+                continue
+            fi
+            echo "$d/pred/$name.$mode.graphml,$gt,$name" >> "$d/$mode.csv"
+        done
     done < "$d/maps.tsv"
     if [ "$ok" = 0 ]; then
         status=1
         summary+=("$set: FAILED (sam-read error)")
         continue
     fi
-    for mode in end-to-end paper; do
+    for mode in $modes; do
         mapfile -t g < <(if [ -z "$SUGGEST" ]; then gates "$set" "$mode"; fi)
         rc=0
-        "$SAM_EVAL" -q --json --edges "$mode" --manifest "$d/$mode.csv" ${g[@]+"${g[@]}"} \
+        "$SAM_EVAL" -q --json --edges "$([ "$mode" = paper ] && echo paper || echo end-to-end)" --manifest "$d/$mode.csv" ${g[@]+"${g[@]}"} \
             > "$d/$mode.json" 2> "$d/$mode.log" || rc=$?
         if [ "$rc" -ne 0 ] && [ "$rc" -ne 3 ]; then
             log "FAIL $set ($mode): sam-eval exit $rc: $(cat "$d/$mode.log")"
