@@ -230,7 +230,7 @@ if [ -n "$SUGGEST" ]; then
     exit "$status"
 fi
 case $status in
-0) log "PASSED ($gated of 4 sets gated, the others skipped)" ;;
+0) log "PASSED ($gated of 4 sets gated$([ "$gated" -lt 4 ] && echo ", $((4 - gated)) skipped"))" ;;
 3) log "FAILED: ${#misses[@]} threshold(s) missed" ;;
 *) log "FAILED: a tool failed" ;;
 esac

@@ -83,6 +83,32 @@ def training_maps(card):
     return [m.get("name", "?") if isinstance(m, dict) else str(m) for m in maps]
 
 
+def compress_names(names):
+    """Names with runs of consecutive numeric suffixes folded: floorplan_000000-000079 (80 maps)."""
+    out, run = [], None  # run: [prefix, width, first, last]
+
+    def flush():
+        if run:
+            p, w, a, b = run
+            if b - a < 2:
+                out.extend("%s%0*d" % (p, w, i) for i in range(a, b + 1))
+            else:
+                out.append("%s%0*d-%0*d (%d maps)" % (p, w, a, w, b, b - a + 1))
+
+    for n in names:
+        head = n.rstrip("0123456789")
+        digits = n[len(head):]
+        if digits and run and run[0] == head and run[1] == len(digits) and int(digits) == run[3] + 1:
+            run[3] = int(digits)
+            continue
+        flush()
+        run = [head, len(digits), int(digits), int(digits)] if digits else None
+        if not digits:
+            out.append(n)
+    flush()
+    return ", ".join(out)
+
+
 def pr(c):
     return "%.3f / %.3f" % (c["precision"], c["recall"])
 
@@ -173,7 +199,7 @@ def card_summary(card):
     lines.append(", ".join("%s: %s" % kv for kv in meta))
     maps = training_maps(card)
     if maps:
-        lines.append("training maps: " + ", ".join(maps))
+        lines.append("training maps: " + compress_names(maps))
     for k in ("data", "dataset", "synthetic"):
         if k in tr:
             lines.append("training %s: %s" % (k, json.dumps(tr[k])[:300]))
@@ -187,7 +213,7 @@ def card_summary(card):
         if "precision" in val and "recall" in val:
             figs.append("%.3f / %.3f" % (val["precision"], val["recall"]))
         lines.append("card's own validation%s: %s%s" % (
-            " on " + ", ".join(map(str, vm)) if isinstance(vm, list) else "",
+            " on " + compress_names(map(str, vm)) if isinstance(vm, list) else "",
             "; ".join(figs) if figs else "(no figures)",
             " (" + val["protocol"] + ")" if "protocol" in val else ""))
     return lines
@@ -253,8 +279,8 @@ def main():
         notes.append("%s %s (%s): sam-read failed with exit %s (log: %s/logs/%s.%s.log)." % (
             r["type"], r["map"], r["run"], r["rc"], r["type"], r["map"], r["run"]))
     # Held-out check: a reference map of the split that a model card lists among its training maps.
-    for t in ("sketch", "satellite"):
-        evalmaps = split.get(t, "").split()
+    for t in TYPES:
+        evalmaps = {r["map"] for r in runs if r["type"] == t}
         for net in ("node", "edge"):
             if cols[t].status != "skip" and cols[t].have[net]:
                 leak = sorted(set(evalmaps) & set(training_maps(read_card(cols[t].model_files[net]))))
