@@ -40,8 +40,8 @@ struct ReadOptions {
     int threads = 2;
     sam::nodes::NodeOptions nodes;
     sam::read::EdgeStageOptions edges;
-    // The bundled node models were tuned (threshold, cluster radius) with one pass per axis.
-    ReadOptions() { nodes.refine = 1; }
+    // nodes.refine stays at 2, the shift-and-stitch passes per axis that sam-train-export tunes
+    // the threshold and cluster radius with: another value moves the score field under them.
 };
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
