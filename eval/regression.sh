@@ -151,7 +151,7 @@ for set in sketch-ref sketch-synth floorplan-synth satellite-ref; do
         summary+=("$set: skipped (no $type model)")
         continue
     fi
-    if [ -z "$SUGGEST" ] && ! grep -Eq "^[[:space:]]*$set[[:space:]]" "$THRESHOLDS"; then
+    if [ -z "$SUGGEST" ] && ! grep -Eq "^[[:space:]]*${set}[[:space:]]" "$THRESHOLDS"; then
         log "SKIP $set: no thresholds in $THRESHOLDS (measure them with --suggest)"
         summary+=("$set: skipped (no thresholds)")
         continue

@@ -128,6 +128,7 @@ run_column() { # TYPE
     mkdir -p "$OUT/$type/gt" "$OUT/$type/pred" "$OUT/$type/logs" "$OUT/$type/draw"
     case $type in
     sketch)
+        # shellcheck disable=SC2086 # the list splits into names
         if ! prepare_reference sketch hand_drawn $SKETCH_MAPS; then
             log "sketch: no reference sketches under $REF/hand_drawn: column skipped"
             column_status sketch skip "reference maps absent ($REF/hand_drawn)"
