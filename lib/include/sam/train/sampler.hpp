@@ -22,7 +22,10 @@ struct SamplerOptions {
     double negative_margin = 0;         // min distance of a negative from a changepoint; 0 = max(1.5 r, r + 5)
     double hard_fraction = 0.3;         // annulus [margin, margin + hard_width] around changepoints
     double hard_width = 40;
-    double route_fraction = 0.3;        // on the annotated edges' segments, jittered by route_jitter
+    // On the annotated edges' segments, jittered by route_jitter. 0.15 is the sketch model's
+    // setting (validation F1 .724 against .707 at 0 and .718 at 0.3); the floor-plan and
+    // satellite models scored better without (eval/train_default_models.sh).
+    double route_fraction = 0.15;
     double route_jitter = 3;            // native px
     double structure_fraction = 0.2;    // on pixels unlike the map's background
     double margin() const { return negative_margin > 0 ? negative_margin : std::max(1.5 * positive_radius, positive_radius + 5); }
