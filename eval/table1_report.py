@@ -287,6 +287,13 @@ def main():
                 if leak:
                     notes.append("%s: %s %s among the %s model's training maps: its figures there are not held out."
                                  % (TITLES[t], ", ".join(leak), "is" if len(leak) == 1 else "are", net))
+                val = (read_card(cols[t].model_files[net]) or {}).get("validation")
+                if isinstance(val, dict) and val.get("tuned") and isinstance(val.get("maps"), list):
+                    tuned = sorted(set(evalmaps) & set(map(str, val["maps"])))
+                    if tuned:
+                        notes.append("%s: the %s model's parameters (threshold, cluster radius) were tuned on %s "
+                                     "(its card: validation \"tuned\"): the figures that depend on them are optimistic."
+                                     % (TITLES[t], net, compress_names(tuned)))
     if notes:
         md += ["Notes:", ""] + ["- " + n for n in notes] + [""]
 
