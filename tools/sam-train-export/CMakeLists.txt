@@ -1,3 +1,7 @@
+# Needs LibTorch: skipped in a build with -DSAM_WITH_TORCH=OFF.
+if(NOT SAM_WITH_TORCH)
+  return()
+endif()
 add_executable(sam-train-export main.cpp edge_command.cpp)
 target_link_libraries(sam-train-export PRIVATE sam_cli sam_train sam_edges jemalloc)
 target_precompile_headers(sam-train-export PRIVATE <torch/torch.h>)
