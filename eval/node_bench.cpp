@@ -53,10 +53,13 @@ int main(int argc, char** argv) {
                     model.params.map_type.c_str(), threshold >= 0 ? threshold : model.params.threshold,
                     model.params.grid_step, match, threads, refine);
         std::printf("%-18s %9s %6s %5s %5s %5s %9s", "map", "size", "dense_s", "pred", "gt", "match", "P / R");
-        if (baseline) std::printf(" %9s %5s %5s %8s %8s %s", "patch_s", "pred", "match", "ratio", "max|ds|", "same_nodes");
+        if (baseline)
+            std::printf(" %9s %5s %5s %8s %8s %s %8s %s", "patch_s", "pred", "match", "ratio", "max|ds|", "same_nodes",
+                        "exact_s", "exact=patch");
         std::printf("\n");
         sam::train::MatchCounts total_d, total_p;
-        double td = 0, tp = 0;
+        double td = 0, tp = 0, te_total = 0;
+        std::size_t exact_identical = 0, exact_count = 0;
         for (auto& m : maps) {
             double best = 1e30;
             std::vector<sam::nodes::ScoredPoint> dense;
@@ -91,8 +94,20 @@ int main(int argc, char** argv) {
                 auto gp = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::per_patch);
                 double worst = 0;
                 for (std::size_t i = 0; i < gd.scores.size(); ++i) worst = std::max(worst, double(std::abs(gd.scores[i] - gp.scores[i])));
-                std::printf(" %9.2f %5d %5d %7.0fx %8.4f %d/%d/%d", t, cp.predicted, cp.matched, t / best, worst, same.matched,
-                            same.predicted, same.annotated);
+                // dense_exact: the dense path at per-patch's sampling; its nodes should be per-patch's.
+                auto eo = o;
+                eo.mode = sam::nodes::ScoringMode::dense_exact;
+                const auto t1 = Clock::now();
+                auto exact = sam::nodes::predict_changepoints(m.image, model, eo);
+                const double te = since(t1);
+                te_total += te;
+                std::size_t identical = 0;
+                for (std::size_t i = 0; i < std::min(exact.size(), patch.size()); ++i)
+                    identical += exact[i].x == patch[i].x && exact[i].y == patch[i].y;
+                exact_identical += identical;
+                exact_count += std::max(exact.size(), patch.size());
+                std::printf(" %9.2f %5d %5d %7.0fx %8.4f %d/%d/%d %8.3f %zu/%zu", t, cp.predicted, cp.matched, t / best, worst,
+                            same.matched, same.predicted, same.annotated, te, identical, std::max(exact.size(), patch.size()));
             }
             std::printf("\n");
             std::fflush(stdout);
@@ -102,6 +117,9 @@ int main(int argc, char** argv) {
         if (baseline)
             std::printf("TOTAL per-patch: P %.3f R %.3f (%d/%d predicted), %.2f s, ratio %.0fx\n", total_p.precision(),
                         total_p.recall(), total_p.matched, total_p.predicted, tp, tp / td);
+        if (baseline)
+            std::printf("TOTAL dense-exact: %zu of %zu nodes identical to per-patch (same position, same order), %.3f s, "
+                        "per-patch / dense-exact %.0fx\n", exact_identical, exact_count, te_total, tp / te_total);
         return 0;
     });
 }

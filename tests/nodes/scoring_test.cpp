@@ -54,6 +54,19 @@ TEST(Scoring, DenseEqualsPerPatchOnTheLattice) {
     EXPECT_LT(worst, 1e-4);
 }
 
+// On any grid (scale 0.5, 2.5 px: off the lattice) dense_exact samples the per-pixel lattice as
+// per_patch crops it, so the two agree everywhere, and so do the clusters.
+TEST(Scoring, DenseExactEqualsPerPatchOnTheGrid) {
+    NodeModel m = random_model(0.5);
+    auto exact = score_grid(drawing(), m, 2.5, ScoringMode::dense_exact);
+    auto patch = score_grid(drawing(), m, 2.5, ScoringMode::per_patch, 64);
+    ASSERT_EQ(exact.cols, patch.cols);
+    ASSERT_EQ(exact.rows, patch.rows);
+    double worst = 0;
+    for (std::size_t i = 0; i < exact.scores.size(); ++i) worst = std::max(worst, std::abs(double(exact.scores[i]) - patch.scores[i]));
+    EXPECT_LT(worst, 1e-4);
+}
+
 // Off the lattice (scale 0.5, 2.5 px grid) the dense map is interpolated: close, not equal.
 TEST(Scoring, InterpolatedGridCoversTheMap) {
     NodeModel m = random_model(0.5);

@@ -48,14 +48,14 @@ ScoreGrid empty_grid(const cv::Mat& image, double step) {
     return g;
 }
 
-ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine) {
+ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine, bool exact) {
     const ScaledMap map = scale_map(image, model.params.input_scale);
     const int p = model.net->options().patch_size;
     const int pad = (p - 1) / 2;
     const int s = model.net->stride();
     // Shift-and-stitch: `refine` passes per axis, each over the map shifted by s / refine
     // pixels, interleave into a lattice of step s / refine (refine must divide s).
-    int f = std::clamp(refine, 1, s);
+    int f = exact ? s : std::clamp(refine, 1, s);
     while (s % f != 0) --f;
     const int fs = s / f;
     std::vector<torch::Tensor> passes;
@@ -84,6 +84,17 @@ ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int r
                 for (int i = 0; i < lw; ++i) fine[static_cast<std::size_t>(j * f + b) * fw + i * f + a] = l[j * w + i];
         }
     ScoreGrid g = empty_grid(image, step);
+    if (exact) {  // fs = 1: lattice cell (j, i) is the patch centred on scaled pixel (i, j)
+        for (int r = 0; r < g.rows; ++r)
+            for (int c = 0; c < g.cols; ++c) {
+                const cv::Point2d q = map.to_scaled(c * step, r * step);
+                const int x = std::clamp(static_cast<int>(std::lround(q.x)), 0, std::min(map.image.cols, fw) - 1);
+                const int y = std::clamp(static_cast<int>(std::lround(q.y)), 0, std::min(map.image.rows, fh) - 1);
+                const double z = fine[static_cast<std::size_t>(y) * fw + x];
+                g.scores[static_cast<std::size_t>(r) * g.cols + c] = static_cast<float>(1.0 / (1.0 + std::exp(-z)));
+            }
+        return g;
+    }
     for (int r = 0; r < g.rows; ++r)
         for (int c = 0; c < g.cols; ++c) {
             const cv::Point2d q = map.to_scaled(c * step, r * step);
@@ -139,8 +150,12 @@ ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, S
     if (image.empty()) throw std::invalid_argument("empty map image");
     if (grid_step <= 0) throw std::invalid_argument("grid step must be positive");
     model.net->eval();
-    return mode == ScoringMode::dense ? score_dense(image, model, grid_step, refine)
-                                      : score_per_patch(image, model, grid_step, std::max(1, batch));
+    switch (mode) {
+        case ScoringMode::dense: return score_dense(image, model, grid_step, refine, false);
+        case ScoringMode::dense_exact: return score_dense(image, model, grid_step, refine, true);
+        case ScoringMode::per_patch: break;
+    }
+    return score_per_patch(image, model, grid_step, std::max(1, batch));
 }
 
 std::vector<ScoredPoint> grow_compact_clusters(const ScoreGrid& grid, const ClusterOptions& options) {

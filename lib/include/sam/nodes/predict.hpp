@@ -16,6 +16,10 @@ namespace sam::nodes {
 enum class ScoringMode {
     dense,      // one fully-convolutional pass over the padded map, bilinear onto the grid
     per_patch,  // one patch forward pass per grid point (the reference algorithm; slow)
+    // Dense passes at every scaled pixel (refine = the network's stride), each grid point
+    // looked up at its rounded scaled position as per_patch crops it: per_patch's scores, to
+    // float rounding, at a fraction of its cost (the equivalence check for the dense path).
+    dense_exact,
 };
 
 struct NodeOptions {
