@@ -45,18 +45,9 @@ REF=${REF:-$repo/../shared/data/reference}
 
 log() { printf 'regression: %s\n' "$*" >&2; }
 
-tool() {
-    local p
-    for p in "$BUILD/tools/$1/$1" "$BUILD/$1"; do
-        if [ -x "$p" ]; then printf '%s\n' "$p"; return 0; fi
-    done
-    log "no $1 under $BUILD: build first (scripts/build) or give --build"
-    exit 1
-}
-SAM_READ=$(tool sam-read)
-SAM_EVAL=$(tool sam-eval)
-SAM_ANNOTATE=$(tool sam-annotate)
-SAM_SYNTH=$(tool sam-synth)
+# shellcheck source=eval/tools.sh
+. "$(dirname "$0")/tools.sh"
+find_sam_tools || exit 1
 if [ -z "$SUGGEST" ] && [ ! -f "$THRESHOLDS" ]; then log "no thresholds file $THRESHOLDS"; exit 2; fi
 
 export SAM_MODEL_DIR=$MODELS

@@ -30,19 +30,9 @@ FLOORPLAN_COUNT=${FLOORPLAN_COUNT:-20}
 
 log() { printf 'table1: %s\n' "$*" >&2; }
 
-# A tool from a build tree or a flat folder of binaries (such as /work/bin).
-tool() {
-    local p
-    for p in "$BUILD/tools/$1/$1" "$BUILD/$1"; do
-        if [ -x "$p" ]; then printf '%s\n' "$p"; return 0; fi
-    done
-    log "no $1 under $BUILD: build first (scripts/build) or set BUILD"
-    return 1
-}
-SAM_READ=$(tool sam-read)
-SAM_EVAL=$(tool sam-eval)
-SAM_ANNOTATE=$(tool sam-annotate)
-SAM_SYNTH=$(tool sam-synth)
+# shellcheck source=eval/tools.sh
+. "$(dirname "$0")/tools.sh"
+find_sam_tools || exit 1
 
 # The bundled models are looked up by --type in $SAM_MODEL_DIR first: point it at MODELS so the
 # figures belong to the model files the report describes.

@@ -1,0 +1,70 @@
+#!/bin/sh
+# Trains the six bundled default models (models/<type>_{node,edge}.pt) from scratch, with the
+# split that eval/Makefile's Table I validates on, and writes them into OUT (default
+# out/models; copy them into models/ to ship them). Run from the repository root after building.
+#   sh eval/train_default_models.sh [OUT]
+#
+# Data (generated maps are made here with sam-synth, deterministically; seed ranges in
+# datasets/README.md):
+#   sketch:    reference hand_drawn AS6_L4 AS6_L5 COM2_L1 COM2_L2 COM3_L2 + 20 generated
+#              sketches (seeds 0-19); validation COM2_L3 ICUBE_L3 (held out).
+#   satellite: reference satmap TuasSouth1 TuasSouth2 (+ 80 generated satellite maps, seeds
+#              0-79, for the edge model); validation TuasSouth3 (held out).
+#   floorplan: 80 generated floor-plans (seeds 0-79); validation seeds 100000-100009; Table I
+#              tests on seeds 200000-200019, never seen here.
+# Node models: threshold and cluster radius are tuned on the validation maps (card records it).
+# Edge models: one network per window, each capped at --budget seconds, so where the cap bites the
+# step count (in the card) depends on the machine's speed: only the node models are reproducible
+# to the byte.
+# One LibTorch thread per training, two trainings at a time (this machine has 2 cores).
+set -eu
+OUT=${1:-out/models}
+REF=${REF:-../shared/data/reference}
+BUILD=${BUILD:-build}
+WORK=${WORK:-$OUT/data}
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+synth="$BUILD/tools/sam-synth/sam-synth"
+train="$BUILD/tools/sam-train-export/sam-train-export"
+mkdir -p "$OUT" "$WORK"
+if [ ! -d "$REF/hand_drawn" ] || [ ! -d "$REF/satmap" ]; then
+    echo "train_default_models: the reference maps are not in $REF (set REF)" >&2
+    exit 1
+fi
+
+"$synth" -t sketch -s 0 -n 20 -o "$WORK/sketch-train" --overwrite > /dev/null
+"$synth" -t satellite -s 0 -n 80 -o "$WORK/satellite-train" --overwrite > /dev/null
+"$synth" -t floorplan -s 0 -n 80 -o "$WORK/floorplan-train" --overwrite > /dev/null
+"$synth" -t floorplan -s 100000 -n 10 -o "$WORK/floorplan-val" --overwrite > /dev/null
+
+node() {  # TYPE NAME ARGS...
+    t=$1; shift; n=$1; shift
+    "$train" node --type "$t" --seed 1 --threads 1 --pretrain-steps 1000 "$@" -o "$OUT/$n" --overwrite 2> "$OUT/$n.log"
+}
+edge() {  # TYPE NAME ARGS...
+    t=$1; shift; n=$1; shift
+    "$train" edge --type "$t" --seed 1 --threads 1 --steps 4000 "$@" -o "$OUT/$n" --overwrite 2> "$OUT/$n.log"
+}
+
+# Edge models, measured: the sketch model on the 5 real sketches alone, ~1000 steps per network
+# (2 x 600 s on a loaded machine): (B) .937/.761 (C) .594/.483; with the 20 generated sketches
+# and 4000 steps per network: (B) .921/.790 (C) .735/.631 (shipped). The floor-plan model capped
+# at 400 s per network (~1400 steps): (B) .863/.887 (C) .452/.465; 4000 steps: .989/.962, .979/.952.
+# Node models. Measured choices (validation P/R, greedy matching, on the maps named above):
+#   sketch, route negatives 0 / 0.15 / 0.3:       .566/.940, .636/.840, .698/.740 (F1 .707 .724 .718)
+#   floor-plan, 5000 / 12000 / 20000 fine-tuning steps: .497/.592, .471/.733, .518/.786;
+#               5000 with route negatives .351/.692;
+#               at input scale 1/2 (patch 41 or 61) .403/.695 and .449/.510
+#   satellite, real maps only / with 80 generated: .684/.684, .596/.663; generated + route .521/.745
+node sketch sketch_node.pt --finetune-steps 5000 --route-negatives 0.15 \
+    --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
+node floorplan floorplan_node.pt --finetune-steps 20000 --route-negatives 0 \
+    --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
+wait
+node satellite satellite_node.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
+edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
+    --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
+wait
+edge floorplan floorplan_edge.pt --supcon-steps 150 --budget 600 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
+edge satellite satellite_edge.pt --supcon-steps 200 --budget 400 --data "$REF/satmap" --data "$WORK/satellite-train" --val-maps TuasSouth3 &
+wait
+grep -h "validation\|trained in" "$OUT"/*.log >&2
