@@ -49,6 +49,7 @@ edge() {  # TYPE NAME ARGS...
 # (2 x 600 s on a loaded machine): (B) .937/.761 (C) .594/.483; with the 20 generated sketches
 # and 4000 steps per network: (B) .921/.790 (C) .735/.631 (shipped). The floor-plan model capped
 # at 400 s per network (~1400 steps): (B) .863/.887 (C) .452/.465; 4000 steps: .989/.962, .979/.952.
+# Satellite, capped the same way: .965/.829, .879/.756; 4000 steps: .976/.869, .925/.823.
 # Node models. Measured choices (validation P/R, greedy matching, on the maps named above):
 #   sketch, route negatives 0 / 0.15 / 0.3:       .566/.940, .636/.840, .698/.740 (F1 .707 .724 .718)
 #   floor-plan, 5000 / 12000 / 20000 fine-tuning steps: .497/.592, .471/.733, .518/.786;
@@ -65,6 +66,6 @@ edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 wait
 edge floorplan floorplan_edge.pt --supcon-steps 150 --budget 600 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
-edge satellite satellite_edge.pt --supcon-steps 200 --budget 400 --data "$REF/satmap" --data "$WORK/satellite-train" --val-maps TuasSouth3 &
+edge satellite satellite_edge.pt --supcon-steps 150 --budget 600 --data "$REF/satmap" --data "$WORK/satellite-train" --val-maps TuasSouth3 &
 wait
 grep -h "validation\|trained in" "$OUT"/*.log >&2
