@@ -52,16 +52,18 @@ edge() {  # TYPE NAME ARGS...
 # Satellite, capped the same way: .965/.829, .879/.756; 4000 steps: .976/.869, .925/.823.
 # Node models. Measured choices (validation P/R, greedy matching, on the maps named above):
 #   sketch, route negatives 0 / 0.15 / 0.3:       .566/.940, .636/.840, .698/.740 (F1 .707 .724 .718)
-#   floor-plan, 5000 / 12000 / 20000 fine-tuning steps: .497/.592, .471/.733, .518/.786;
+#   floor-plan, 5000 / 12000 / 20000 / 36000 fine-tuning steps: .497/.592, .471/.733, .518/.786,
+#               .620/.738 (805 s, one thread, the other core training too);
 #               5000 with route negatives .351/.692;
 #               at input scale 1/2 (patch 41 or 61) .403/.695 and .449/.510
 #   satellite, real maps only / with 80 generated: .684/.684, .596/.663; generated + route .521/.745
+#               (5000 steps); real only, 10000 steps: .697/.704
 node sketch sketch_node.pt --finetune-steps 5000 --route-negatives 0.15 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
-node floorplan floorplan_node.pt --finetune-steps 20000 --route-negatives 0 \
+node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 \
     --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
 wait
-node satellite satellite_node.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
+node satellite satellite_node.pt --finetune-steps 10000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
 edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 wait
