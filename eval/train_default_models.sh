@@ -57,13 +57,14 @@ edge() {  # TYPE NAME ARGS...
 #               5000 with route negatives .351/.692;
 #               at input scale 1/2 (patch 41 or 61) .403/.695 and .449/.510
 #   satellite, real maps only / with 80 generated: .684/.684, .596/.663; generated + route .521/.745
-#               (5000 steps); real only, 10000 steps: .697/.704
+#               (5000 steps); real only, 10000 steps: .697/.704, but by Table I's Hungarian
+#               matching .707/.714 against .745/.745 at 5000 steps (shipped)
 node sketch sketch_node.pt --finetune-steps 5000 --route-negatives 0.15 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 \
     --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
 wait
-node satellite satellite_node.pt --finetune-steps 10000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
+node satellite satellite_node.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
 edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 wait
