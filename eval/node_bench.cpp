@@ -60,16 +60,35 @@ int main(int argc, char** argv) {
         sam::train::MatchCounts total_d, total_p;
         double td = 0, tp = 0, te_total = 0;
         std::size_t exact_identical = 0, exact_count = 0;
+        // The changepoints of one map in one scoring mode, with the score grid they came from
+        // and the seconds it took.
+        struct Run {
+            std::vector<sam::nodes::ScoredPoint> nodes;
+            sam::nodes::ScoreGrid grid;
+            double seconds = 0;
+        };
+        auto run = [&](const cv::Mat& image, sam::nodes::ScoringMode mode) {
+            auto mo = o;
+            mo.mode = mode;
+            Run r;
+            const auto t0 = Clock::now();
+            r.nodes = sam::nodes::predict_changepoints(image, model, mo, &r.grid);
+            r.seconds = since(t0);
+            return r;
+        };
+        auto points = [](const std::vector<sam::nodes::ScoredPoint>& nodes) {
+            std::vector<cv::Point2d> out;
+            for (const auto& p : nodes) out.emplace_back(p.x, p.y);
+            return out;
+        };
         for (auto& m : maps) {
-            double best = 1e30;
-            std::vector<sam::nodes::ScoredPoint> dense;
-            for (int r = 0; r < std::max(1, repeats); ++r) {
-                const auto t0 = Clock::now();
-                dense = sam::nodes::predict_changepoints(m.image, model, o);
-                best = std::min(best, since(t0));
+            Run dense = run(m.image, sam::nodes::ScoringMode::dense);
+            for (int r = 1; r < repeats; ++r) {
+                Run again = run(m.image, sam::nodes::ScoringMode::dense);
+                if (again.seconds < dense.seconds) dense = std::move(again);
             }
-            std::vector<cv::Point2d> dp;
-            for (const auto& p : dense) dp.emplace_back(p.x, p.y);
+            const double best = dense.seconds;
+            const auto dp = points(dense.nodes);
             auto cd = sam::train::match_greedy(dp, m.changepoints, match);
             total_d += cd;
             td += best;
@@ -78,48 +97,40 @@ int main(int argc, char** argv) {
             std::printf("%-18s %9s %6.3f %5d %5d %5d %4.2f/%4.2f", m.name.c_str(), size, best, cd.predicted, cd.annotated,
                         cd.matched, cd.precision(), cd.recall());
             if (baseline) {
-                auto po = o;
-                po.mode = sam::nodes::ScoringMode::per_patch;
-                const auto t0 = Clock::now();
-                auto patch = sam::nodes::predict_changepoints(m.image, model, po);
-                const double t = since(t0);
-                tp += t;
-                std::vector<cv::Point2d> pp;
-                for (const auto& p : patch) pp.emplace_back(p.x, p.y);
+                const Run patch = run(m.image, sam::nodes::ScoringMode::per_patch);
+                tp += patch.seconds;
+                const auto pp = points(patch.nodes);
                 auto cp = sam::train::match_greedy(pp, m.changepoints, match);
                 total_p += cp;
                 // Same nodes: one-to-one within one grid step.
                 auto same = sam::train::match_greedy(dp, pp, model.params.grid_step * 1.01 + 1e-9);
-                auto gd = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::dense, 256, refine);
-                auto gp = sam::nodes::score_grid(m.image, model, model.params.grid_step, sam::nodes::ScoringMode::per_patch);
                 double worst = 0;
-                for (std::size_t i = 0; i < gd.scores.size(); ++i) worst = std::max(worst, double(std::abs(gd.scores[i] - gp.scores[i])));
+                for (std::size_t i = 0; i < dense.grid.scores.size(); ++i)
+                    worst = std::max(worst, double(std::abs(dense.grid.scores[i] - patch.grid.scores[i])));
                 // dense_exact: the dense path at per-patch's sampling; its nodes should be per-patch's.
-                auto eo = o;
-                eo.mode = sam::nodes::ScoringMode::dense_exact;
-                const auto t1 = Clock::now();
-                auto exact = sam::nodes::predict_changepoints(m.image, model, eo);
-                const double te = since(t1);
-                te_total += te;
+                const Run exact = run(m.image, sam::nodes::ScoringMode::dense_exact);
+                te_total += exact.seconds;
                 std::size_t identical = 0;
-                for (std::size_t i = 0; i < std::min(exact.size(), patch.size()); ++i)
-                    identical += exact[i].x == patch[i].x && exact[i].y == patch[i].y;
+                for (std::size_t i = 0; i < std::min(exact.nodes.size(), patch.nodes.size()); ++i)
+                    identical += exact.nodes[i].x == patch.nodes[i].x && exact.nodes[i].y == patch.nodes[i].y;
+                const std::size_t count = std::max(exact.nodes.size(), patch.nodes.size());
                 exact_identical += identical;
-                exact_count += std::max(exact.size(), patch.size());
-                std::printf(" %9.2f %5d %5d %7.0fx %8.4f %d/%d/%d %8.3f %zu/%zu", t, cp.predicted, cp.matched, t / best, worst,
-                            same.matched, same.predicted, same.annotated, te, identical, std::max(exact.size(), patch.size()));
+                exact_count += count;
+                std::printf(" %9.2f %5d %5d %7.0fx %8.4f %d/%d/%d %8.3f %zu/%zu", patch.seconds, cp.predicted, cp.matched,
+                            patch.seconds / best, worst, same.matched, same.predicted, same.annotated, exact.seconds,
+                            identical, count);
             }
             std::printf("\n");
             std::fflush(stdout);
         }
         std::printf("TOTAL dense: P %.3f R %.3f (%d/%d predicted, %d annotated), node stage %.3f s\n", total_d.precision(),
                     total_d.recall(), total_d.matched, total_d.predicted, total_d.annotated, td);
-        if (baseline)
+        if (baseline) {
             std::printf("TOTAL per-patch: P %.3f R %.3f (%d/%d predicted), %.2f s, ratio %.0fx\n", total_p.precision(),
                         total_p.recall(), total_p.matched, total_p.predicted, tp, tp / td);
-        if (baseline)
             std::printf("TOTAL dense-exact: %zu of %zu nodes identical to per-patch (same position, same order), %.3f s, "
                         "per-patch / dense-exact %.0fx\n", exact_identical, exact_count, te_total, tp / te_total);
+        }
         return 0;
     });
 }

@@ -35,6 +35,13 @@ cv::Mat drawing() {
     return img;
 }
 
+// Largest score difference between two grids of the same shape.
+double max_difference(const ScoreGrid& a, const ScoreGrid& b) {
+    double worst = 0;
+    for (std::size_t i = 0; i < a.scores.size(); ++i) worst = std::max(worst, std::abs(double(a.scores[i]) - b.scores[i]));
+    return worst;
+}
+
 std::string temp_path(const std::string& name) {
     return (std::filesystem::temp_directory_path() / ("sam_nodes_test_" + name)).string();
 }
@@ -49,22 +56,18 @@ TEST(Scoring, DenseEqualsPerPatchOnTheLattice) {
     auto patch = score_grid(drawing(), m, step, ScoringMode::per_patch, 64);
     ASSERT_EQ(dense.cols, patch.cols);
     ASSERT_EQ(dense.rows, patch.rows);
-    double worst = 0;
-    for (std::size_t i = 0; i < dense.scores.size(); ++i) worst = std::max(worst, std::abs(double(dense.scores[i]) - patch.scores[i]));
-    EXPECT_LT(worst, 1e-4);
+    EXPECT_LT(max_difference(dense, patch), 1e-4);
 }
 
 // On any grid (scale 0.5, 2.5 px: off the lattice) dense_exact samples the per-pixel lattice as
-// per_patch crops it, so the two agree everywhere, and so do the clusters.
+// per_patch crops it, so the two agree everywhere (and so must the clusters grown on them).
 TEST(Scoring, DenseExactEqualsPerPatchOnTheGrid) {
     NodeModel m = random_model(0.5);
     auto exact = score_grid(drawing(), m, 2.5, ScoringMode::dense_exact);
     auto patch = score_grid(drawing(), m, 2.5, ScoringMode::per_patch, 64);
     ASSERT_EQ(exact.cols, patch.cols);
     ASSERT_EQ(exact.rows, patch.rows);
-    double worst = 0;
-    for (std::size_t i = 0; i < exact.scores.size(); ++i) worst = std::max(worst, std::abs(double(exact.scores[i]) - patch.scores[i]));
-    EXPECT_LT(worst, 1e-4);
+    EXPECT_LT(max_difference(exact, patch), 1e-4);
 }
 
 // Off the lattice (scale 0.5, 2.5 px grid) the dense map is interpolated: close, not equal.
