@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
     app.add_option("--cluster-radius", radius, "Override cluster radius");
     int refine = 2;
     app.add_option("--refine", refine, "Dense shift-and-stitch passes per axis")->capture_default_str();
+    int views = 0;
+    app.add_option("--views", views, "Dense dihedral test-time views (0 = the model's)")->capture_default_str();
     return sam::cli::run(app, argc, argv, [&] {
         sam::nn::set_threads(threads);
         auto model = sam::nodes::NodeModel::load(model_path);
@@ -48,10 +50,11 @@ int main(int argc, char** argv) {
         o.threshold = threshold;
         o.cluster_radius = radius;
         o.refine = refine;
+        o.views = views;
         const double match = model.params.match_radius;
-        std::printf("model %s: %s, threshold %.3g, grid %.3g px, match radius %.3g px, %d threads, refine %d\n", model_path.c_str(),
+        std::printf("model %s: %s, threshold %.3g, grid %.3g px, match radius %.3g px, %d threads, refine %d, views %d\n", model_path.c_str(),
                     model.params.map_type.c_str(), threshold >= 0 ? threshold : model.params.threshold,
-                    model.params.grid_step, match, threads, refine);
+                    model.params.grid_step, match, threads, refine, views > 0 ? views : model.params.views);
         std::printf("%-18s %9s %6s %5s %5s %5s %9s", "map", "size", "dense_s", "pred", "gt", "match", "P / R");
         if (baseline)
             std::printf(" %9s %5s %5s %8s %8s %s %8s %s", "patch_s", "pred", "match", "ratio", "max|ds|", "same_nodes",

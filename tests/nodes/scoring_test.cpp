@@ -83,6 +83,48 @@ TEST(Scoring, InterpolatedGridCoversTheMap) {
     EXPECT_THROW(score_grid(cv::Mat(), m, 2.5, ScoringMode::dense), std::invalid_argument);
 }
 
+// Test-time views average phi_node over a dihedral group, so the score grid of a mirrored or
+// transposed map is the mirrored or transposed grid (the map's sides are grid multiples, so the
+// transformed grid points are grid points). Catches views sampled at the wrong positions.
+TEST(Scoring, ViewsMakeTheGridEquivariant) {
+    NodeModel m = random_model(1.0, 41);
+    cv::Mat img;
+    cv::copyMakeBorder(drawing(), img, 0, 1, 0, 1, cv::BORDER_REPLICATE);  // 131 x 91: sides - 1 = k 2.5
+    auto mirror = [](const ScoreGrid& g, int k) {  // the grid of view k (bit 0 x, bit 1 y, bit 2 transpose)
+        ScoreGrid o = g;
+        if (k & 4) std::swap(o.cols, o.rows);
+        for (int r = 0; r < g.rows; ++r)
+            for (int c = 0; c < g.cols; ++c) {
+                int x = k & 1 ? g.cols - 1 - c : c, y = k & 2 ? g.rows - 1 - r : r;
+                if (k & 4) std::swap(x, y);
+                o.scores[static_cast<std::size_t>(y) * o.cols + x] = g.at(c, r);
+            }
+        return o;
+    };
+    auto transform = [](const cv::Mat& im, int k) {
+        cv::Mat v = im.clone();
+        if (k & 3) cv::flip(im, v, (k & 3) == 1 ? 1 : (k & 3) == 2 ? 0 : -1);
+        if (k & 4) cv::transpose(v.clone(), v);
+        return v;
+    };
+    const cv::Mat original = img.clone();
+    for (int views : {2, 4, 8}) {
+        const auto base = score_grid(img, m, 2.5, ScoringMode::dense, 256, 2, views);
+        for (int k = 1; k < views; ++k) {
+            const auto g = score_grid(transform(img, k), m, 2.5, ScoringMode::dense, 256, 2, views);
+            const auto want = mirror(base, k);
+            ASSERT_EQ(g.cols, want.cols) << views << " views, view " << k;
+            EXPECT_LT(max_difference(g, want), 1e-4) << views << " views, view " << k;
+        }
+    }
+    EXPECT_EQ(cv::norm(img, original, cv::NORM_INF), 0) << "scoring changed the caller's map";
+    // One view is the plain dense read; the model's count is the default; others are refused.
+    EXPECT_EQ(score_grid(img, m, 2.5, ScoringMode::dense, 256, 2, 1).scores, score_grid(img, m, 2.5, ScoringMode::dense).scores);
+    EXPECT_THROW(score_grid(img, m, 2.5, ScoringMode::dense, 256, 2, 3), std::invalid_argument);
+    m.params.views = 2;
+    EXPECT_EQ(score_grid(img, m, 2.5, ScoringMode::dense).scores, score_grid(img, m, 2.5, ScoringMode::dense, 256, 2, 2).scores);
+}
+
 TEST(NodeModelFile, SaveLoadBitExactAndTypeChecked) {
     NodeModel m = random_model(0.5);
     m.params.threshold = 0.77;

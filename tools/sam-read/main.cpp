@@ -68,7 +68,10 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     params["threshold"] = no.threshold >= 0 ? no.threshold : model.params.threshold;
     params["cluster_radius"] = no.cluster_radius >= 0 ? no.cluster_radius : model.params.cluster_radius;
     params["scoring"] = o.per_patch ? "per-patch" : "dense";
-    if (!o.per_patch) params["refine"] = no.refine;
+    if (!o.per_patch) {
+        params["refine"] = no.refine;
+        params["views"] = no.views > 0 ? no.views : model.params.views;
+    }
     sam.props().provenance.model = std::filesystem::path(model_path).filename().string();
     return sam;
 }
@@ -140,6 +143,8 @@ int main(int argc, char** argv) {
     app.add_option("--cluster-radius", o.nodes.cluster_radius, "Cluster radius in pixels (default: the model's)");
     app.add_option("--min-cluster-size", o.nodes.min_cluster_size, "Drop clusters with fewer grid points")->capture_default_str();
     app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis")->capture_default_str();
+    app.add_option("--views", o.nodes.views, "Dense scoring: dihedral test-time views 1, 2, 4 or 8 (default: the model's)")
+        ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");

@@ -1,6 +1,7 @@
 // sam-train-export: trains a network and writes its model file (weights + JSON card).
 //   sam-train-export node --type sketch --data DIR_OR_MANIFEST [--val ...] -o model.pt
 //   sam-train-export edge --type sketch --data DIR_OR_MANIFEST [--val-maps NAME ...] -o edge.model
+//   sam-train-export tune node.pt --val DIR_OR_MANIFEST [--views 8] -o retuned.pt
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <cstdio>
 #include <fstream>
@@ -22,6 +23,30 @@ const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
 
 namespace {
 
+std::vector<sam::train::TrainingMap> load_all(const std::vector<std::string>& sources) {
+    std::vector<sam::train::TrainingMap> maps;
+    for (const auto& d : sources)
+        for (auto& m : sam::train::load_maps(d)) maps.push_back(std::move(m));
+    return maps;
+}
+
+// Validates (and with tune, tunes beta_cp and the cluster radius) on vmaps, records it in the card.
+void validate(sam::nodes::NodeModel& model, const std::vector<sam::train::TrainingMap>& vmaps, bool tune) {
+    using namespace sam;
+    auto v = train::validate_node_model(model, vmaps, tune);
+    model.card["validation"] = {{"maps", v.maps}, {"threshold", v.threshold}, {"cluster_radius", v.cluster_radius}, {"tuned", tune}, {"predicted", v.counts.predicted},
+                                {"annotated", v.counts.annotated}, {"matched", v.counts.matched},
+                                {"precision", v.counts.precision()}, {"recall", v.counts.recall()},
+                                {"match_radius", model.params.match_radius}, {"views", model.params.views},
+                                {"matching", "greedy one-to-one on distance"}};
+    std::ostringstream msg;
+    msg << "validation on " << v.maps.size() << " maps (" << model.params.views << " views): threshold " << v.threshold
+        << " cluster radius " << v.cluster_radius << " precision " << v.counts.precision() << " recall "
+        << v.counts.recall() << " (" << v.counts.matched << "/" << v.counts.predicted << " predicted, "
+        << v.counts.annotated << " annotated)";
+    cli::log(0, msg.str());
+}
+
 struct NodeCommand {
     std::string type = "sketch";
     std::vector<std::string> data;
@@ -36,6 +61,7 @@ struct NodeCommand {
     double width = 0.5;
     double scale = 0;  // 0 = the map type's default
     int patch = 41;
+    int views = 1;
 
     void setup(CLI::App& app) {
         app.add_option("--type", type, "Map type: sketch, floorplan or satellite")->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
@@ -64,6 +90,8 @@ struct NodeCommand {
         app.add_option("--checkpoint-every", train.checkpoint_every, "Steps between checkpoints")->capture_default_str();
         app.add_flag("--resume", train.resume, "Continue from --checkpoint when it exists");
         app.add_flag("!--no-tune", tune, "Keep the default threshold instead of tuning it on --val");
+        app.add_option("--views", views, "Dihedral test-time views the model scores with (1, 2, 4 or 8; stored in the card)")
+            ->check(CLI::IsMember({1, 2, 4, 8}))->capture_default_str();
     }
 
     int run() {
@@ -86,6 +114,7 @@ struct NodeCommand {
 
         train.params = nodes::NodeModelParams::defaults_for(type);
         if (scale > 0) train.params.input_scale = scale;
+        train.params.views = views;
         train.net.patch_size = patch;
         train.net.encoder.width_mult(width);
         train.pretrain = !no_pretrain;
@@ -103,20 +132,51 @@ struct NodeCommand {
         };
         nodes::NodeModel model = train::train_node_model(maps, train);
         cli::log(0, "trained in " + std::to_string(model.card["training"]["seconds"].get<double>()) + " s");
-        if (!vmaps.empty()) {
-            auto v = train::validate_node_model(model, vmaps, tune);
-            model.card["validation"] = {{"maps", v.maps}, {"threshold", v.threshold}, {"cluster_radius", v.cluster_radius}, {"tuned", tune}, {"predicted", v.counts.predicted},
-                                        {"annotated", v.counts.annotated}, {"matched", v.counts.matched},
-                                        {"precision", v.counts.precision()}, {"recall", v.counts.recall()},
-                                        {"match_radius", model.params.match_radius},
-                                        {"matching", "greedy one-to-one on distance"}};
-            std::ostringstream msg;
-            msg << "validation on " << v.maps.size() << " maps: threshold " << v.threshold << " cluster radius " << v.cluster_radius << " precision "
-                << v.counts.precision() << " recall " << v.counts.recall() << " (" << v.counts.matched << "/"
-                << v.counts.predicted << " predicted, " << v.counts.annotated << " annotated)";
-            cli::log(0, msg.str());
-        }
+        if (!vmaps.empty()) validate(model, vmaps, tune);
         model.card["tool"] = std::string("sam-train-export ") + cli::version();
+        model.save(output, overwrite);
+        return cli::exit_ok;
+    }
+};
+
+
+// Re-validates a trained node model on other maps, or with another number of test-time views,
+// and writes it with the threshold and cluster radius tuned there (the weights are unchanged).
+struct TuneCommand {
+    std::string model_path;
+    std::vector<std::string> val;
+    std::vector<std::string> val_names;
+    std::string output;
+    bool overwrite = false;
+    int views = 0;
+    int threads = 2;
+    bool tune = true;
+
+    void setup(CLI::App& app) {
+        app.add_option("model", model_path, "Node model file to re-tune")->required();
+        app.add_option("--val", val, "Maps to tune on: reference-layout directory or .csv/.json manifest (repeatable)")->required();
+        app.add_option("--val-maps", val_names, "Only these maps of --val");
+        app.add_option("-o,--output", output, "Model file to write")->required();
+        app.add_flag("--overwrite", overwrite, "Replace an existing output file");
+        app.add_option("--views", views, "Dihedral test-time views (1, 2, 4 or 8; default: the model's)")
+            ->check(CLI::IsMember({1, 2, 4, 8}));
+        app.add_option("--threads", threads, "LibTorch threads")->capture_default_str();
+        app.add_flag("!--no-tune", tune, "Only validate at the model's threshold and radius (recorded in the card)");
+    }
+
+    int run() {
+        using namespace sam;
+        if (!overwrite && output != "-" && std::ifstream(output).good())
+            throw UsageError(output + " exists (use --overwrite)");
+        nn::set_threads(threads);
+        nodes::NodeModel model = nodes::NodeModel::load(model_path);
+        auto vmaps = load_all(val);
+        if (!val_names.empty()) vmaps = train::select_maps(std::move(vmaps), val_names, true);
+        if (vmaps.empty()) throw UsageError("no maps to tune on");
+        if (views > 0) model.params.views = views;
+        if (model.card.contains("validation")) model.card["previous_validation"] = model.card["validation"];
+        validate(model, vmaps, tune);
+        model.card["tool"] = std::string("sam-train-export tune ") + cli::version();
         model.save(output, overwrite);
         return cli::exit_ok;
     }
@@ -137,7 +197,14 @@ int main(int argc, char** argv) {
     sam::train_export::EdgeCommand edge;
     auto* edge_app = app.add_subcommand("edge", "Train phi_edge (multi-scale edge predictor with Sinkhorn)");
     edge.setup(*edge_app);
+    TuneCommand tune;
+    auto* tune_app = app.add_subcommand("tune", "Re-tune a node model's threshold and cluster radius on maps (weights kept)");
+    tune.setup(*tune_app);
     return sam::cli::run(app, argc, argv, [&] {
+        if (tune_app->parsed()) {
+            sam::cli::set_log_options(common, "sam-train-export tune");
+            return tune.run();
+        }
         if (edge_app->parsed()) {
             sam::cli::set_log_options(common, "sam-train-export edge");
             return edge.run();

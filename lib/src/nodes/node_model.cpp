@@ -88,7 +88,8 @@ NodeModelParams NodeModelParams::defaults_for(const std::string& map_type) {
 nlohmann::json NodeModelParams::to_json() const {
     return {{"map_type", map_type},         {"input_scale", input_scale},     {"grid_step", grid_step},
             {"threshold", threshold},       {"cluster_radius", cluster_radius}, {"min_convexity", min_convexity},
-            {"positive_radius", positive_radius}, {"match_radius", match_radius}};
+            {"positive_radius", positive_radius}, {"match_radius", match_radius},
+            {"views", views}};
 }
 
 NodeModelParams NodeModelParams::from_json(const nlohmann::json& j) {
@@ -101,6 +102,8 @@ NodeModelParams NodeModelParams::from_json(const nlohmann::json& j) {
     p.min_convexity = j.at("min_convexity").get<double>();
     p.positive_radius = j.at("positive_radius").get<double>();
     p.match_radius = j.at("match_radius").get<double>();
+    p.views = j.value("views", 1);  // cards before test-time views read one
+    if (p.views != 1 && p.views != 2 && p.views != 4 && p.views != 8) throw std::invalid_argument("views must be 1, 2, 4 or 8");
     if (p.input_scale <= 0 || p.input_scale > 4 || p.grid_step <= 0 || p.cluster_radius <= 0)
         throw std::invalid_argument("node parameter out of range");
     return p;

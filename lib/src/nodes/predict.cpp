@@ -48,8 +48,24 @@ ScoreGrid empty_grid(const cv::Mat& image, double step) {
     return g;
 }
 
-ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine, bool exact) {
-    const ScaledMap map = scale_map(image, model.params.input_scale);
+// The fine logit lattice of one view of the scaled map: cell (J, I) is the patch centred on
+// scaled pixel (I fs, J fs).
+struct Lattice {
+    std::vector<float> fine;
+    int fw = 0, fh = 0, fs = 1;
+    double at(std::size_t j, std::size_t i) const { return fine[j * static_cast<std::size_t>(fw) + i]; }
+    // Bilinear at scaled position (x, y), clamped to the lattice.
+    double sample(double x, double y) const {
+        const double u = std::clamp(x / fs, 0.0, fw - 1.0), v = std::clamp(y / fs, 0.0, fh - 1.0);
+        const int i0 = std::min(static_cast<int>(u), std::max(0, fw - 2));
+        const int j0 = std::min(static_cast<int>(v), std::max(0, fh - 2));
+        const int i1 = std::min(i0 + 1, fw - 1), j1 = std::min(j0 + 1, fh - 1);
+        const double a = u - i0, b = v - j0;
+        return (1 - a) * (1 - b) * at(j0, i0) + a * (1 - b) * at(j0, i1) + (1 - a) * b * at(j1, i0) + a * b * at(j1, i1);
+    }
+};
+
+Lattice dense_lattice(const cv::Mat& scaled, NodeModel& model, int refine, bool exact) {
     const int p = model.net->options().patch_size;
     const int pad = (p - 1) / 2;
     const int s = model.net->stride();
@@ -66,49 +82,79 @@ ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int r
             // Left/top padding pad - k: cell (j, i) is the patch centred on scaled pixel
             // (s j + b fs, s i + a fs); one extra cell beyond the map for interpolation.
             cv::Mat padded;
-            cv::copyMakeBorder(map.image, padded, pad - b * fs, pad + s, pad - a * fs, pad + s, cv::BORDER_CONSTANT,
+            cv::copyMakeBorder(scaled, padded, pad - b * fs, pad + s, pad - a * fs, pad + s, cv::BORDER_CONSTANT,
                                cv::Scalar::all(0));
             auto l = model.net->dense(nn::image_to_tensor(padded)).contiguous();
             lh = std::min(lh, static_cast<int>(l.size(0)));
             lw = std::min(lw, static_cast<int>(l.size(1)));
             passes.push_back(l);
         }
-    const int fh = lh * f, fw = lw * f;
-    std::vector<float> fine(static_cast<std::size_t>(fh) * fw);
+    Lattice out;
+    out.fs = fs;
+    out.fh = lh * f;
+    out.fw = lw * f;
+    out.fine.resize(static_cast<std::size_t>(out.fh) * out.fw);
     for (int b = 0; b < f; ++b)
         for (int a = 0; a < f; ++a) {
             const auto& t = passes[static_cast<std::size_t>(b * f + a)];
             const float* l = t.data_ptr<float>();
             const int w = static_cast<int>(t.size(1));
             for (int j = 0; j < lh; ++j)
-                for (int i = 0; i < lw; ++i) fine[static_cast<std::size_t>(j * f + b) * fw + i * f + a] = l[j * w + i];
+                for (int i = 0; i < lw; ++i)
+                    out.fine[static_cast<std::size_t>(j * f + b) * out.fw + i * f + a] = l[j * w + i];
         }
+    return out;
+}
+
+// View k of the dihedral group: bit 0 mirrors x, bit 1 mirrors y, bit 2 transposes (after the
+// mirrors). Returns the transformed image; view_point maps an original scaled position into it.
+cv::Mat view_image(const cv::Mat& scaled, int k) {
+    if (k == 0) return scaled;
+    cv::Mat v;  // never flip into `scaled`: at scale 1 it is the caller's image
+    if ((k & 3) != 0) cv::flip(scaled, v, (k & 3) == 1 ? 1 : (k & 3) == 2 ? 0 : -1);
+    else v = scaled;
+    if (k & 4) {
+        cv::Mat t;
+        cv::transpose(v, t);
+        v = t;
+    }
+    return v;
+}
+cv::Point2d view_point(cv::Point2d q, int k, int w, int h) {
+    if (k & 1) q.x = w - 1 - q.x;
+    if (k & 2) q.y = h - 1 - q.y;
+    if (k & 4) std::swap(q.x, q.y);
+    return q;
+}
+
+ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine, bool exact, int views) {
+    const ScaledMap map = scale_map(image, model.params.input_scale);
     ScoreGrid g = empty_grid(image, step);
     if (exact) {  // fs = 1: lattice cell (j, i) is the patch centred on scaled pixel (i, j)
+        const Lattice l = dense_lattice(map.image, model, refine, true);
         for (int r = 0; r < g.rows; ++r)
             for (int c = 0; c < g.cols; ++c) {
                 const cv::Point2d q = map.to_scaled(c * step, r * step);
-                const int x = std::clamp(static_cast<int>(std::lround(q.x)), 0, std::min(map.image.cols, fw) - 1);
-                const int y = std::clamp(static_cast<int>(std::lround(q.y)), 0, std::min(map.image.rows, fh) - 1);
-                const double z = fine[static_cast<std::size_t>(y) * fw + x];
+                const int x = std::clamp(static_cast<int>(std::lround(q.x)), 0, std::min(map.image.cols, l.fw) - 1);
+                const int y = std::clamp(static_cast<int>(std::lround(q.y)), 0, std::min(map.image.rows, l.fh) - 1);
+                const double z = l.at(static_cast<std::size_t>(y), static_cast<std::size_t>(x));
                 g.scores[static_cast<std::size_t>(r) * g.cols + c] = static_cast<float>(1.0 / (1.0 + std::exp(-z)));
             }
         return g;
     }
-    for (int r = 0; r < g.rows; ++r)
-        for (int c = 0; c < g.cols; ++c) {
-            const cv::Point2d q = map.to_scaled(c * step, r * step);
-            const double u = std::clamp(q.x / fs, 0.0, fw - 1.0), v = std::clamp(q.y / fs, 0.0, fh - 1.0);
-            const int i0 = std::min(static_cast<int>(u), std::max(0, fw - 2));
-            const int j0 = std::min(static_cast<int>(v), std::max(0, fh - 2));
-            const int i1 = std::min(i0 + 1, fw - 1), j1 = std::min(j0 + 1, fh - 1);
-            const double x = u - i0, y = v - j0;
-            const double z = (1 - x) * (1 - y) * fine[static_cast<std::size_t>(j0) * fw + i0] +
-                             x * (1 - y) * fine[static_cast<std::size_t>(j0) * fw + i1] +
-                             (1 - x) * y * fine[static_cast<std::size_t>(j1) * fw + i0] +
-                             x * y * fine[static_cast<std::size_t>(j1) * fw + i1];
-            g.scores[static_cast<std::size_t>(r) * g.cols + c] = static_cast<float>(1.0 / (1.0 + std::exp(-z)));
-        }
+    // Test-time views: the mean logit over the first `views` dihedral transforms of the map
+    // (phi_node is trained under flips and rotations, so each view is an equally valid read).
+    std::vector<double> sum(g.scores.size(), 0.0);
+    for (int k = 0; k < views; ++k) {
+        const Lattice l = dense_lattice(view_image(map.image, k), model, refine, false);
+        for (int r = 0; r < g.rows; ++r)
+            for (int c = 0; c < g.cols; ++c) {
+                const cv::Point2d q = view_point(map.to_scaled(c * step, r * step), k, map.image.cols, map.image.rows);
+                sum[static_cast<std::size_t>(r) * g.cols + c] += l.sample(q.x, q.y);
+            }
+    }
+    for (std::size_t i = 0; i < sum.size(); ++i)
+        g.scores[i] = static_cast<float>(1.0 / (1.0 + std::exp(-sum[i] / views)));
     return g;
 }
 
@@ -146,13 +192,17 @@ ScoreGrid score_per_patch(const cv::Mat& image, NodeModel& model, double step, i
 
 }  // namespace
 
-ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch, int refine) {
+ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch, int refine,
+                     int views) {
     if (image.empty()) throw std::invalid_argument("empty map image");
     if (grid_step <= 0) throw std::invalid_argument("grid step must be positive");
+    if (views == 0) views = model.params.views;
+    if (views != 1 && views != 2 && views != 4 && views != 8)
+        throw std::invalid_argument("views must be 1, 2, 4 or 8 (got " + std::to_string(views) + ")");
     model.net->eval();
     switch (mode) {
-        case ScoringMode::dense: return score_dense(image, model, grid_step, refine, false);
-        case ScoringMode::dense_exact: return score_dense(image, model, grid_step, refine, true);
+        case ScoringMode::dense: return score_dense(image, model, grid_step, refine, false, views);
+        case ScoringMode::dense_exact: return score_dense(image, model, grid_step, refine, true, 1);
         case ScoringMode::per_patch: break;
     }
     return score_per_patch(image, model, grid_step, std::max(1, batch));
@@ -231,7 +281,7 @@ std::vector<ScoredPoint> predict_changepoints(const cv::Mat& image, NodeModel& m
     const double step = options.grid_step > 0 ? options.grid_step : p.grid_step;
     ScoreGrid local;
     ScoreGrid& grid = grid_out ? *grid_out : local;
-    grid = score_grid(image, model, step, options.mode, options.batch, options.refine);
+    grid = score_grid(image, model, step, options.mode, options.batch, options.refine, options.views);
     ClusterOptions c;
     c.threshold = options.threshold >= 0 ? options.threshold : p.threshold;
     c.radius = options.cluster_radius >= 0 ? options.cluster_radius : p.cluster_radius;

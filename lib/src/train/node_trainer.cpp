@@ -262,7 +262,7 @@ Validation validate_node_model(nodes::NodeModel& model, const std::vector<Traini
         double best = -1;
         const double r0 = std::max(model.params.positive_radius, 12.0);
         for (double radius : {0.5 * r0, 0.8 * r0, r0, 1.3 * r0, 1.7 * r0, 2.2 * r0, 2.7 * r0, 3.3 * r0})
-            for (double t : {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 0.99}) {
+            for (double t : {0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 0.98, 0.99, 0.995}) {
                 const double f = evaluate(t, std::max(radius, 1.5 * model.params.grid_step)).f1();
                 if (f > best) {
                     best = f;

@@ -70,6 +70,7 @@ struct NodeModelParams {
     double min_convexity = 0.6;   // member area / convex hull area while growing
     double positive_radius = 15;  // training: native pixels around a changepoint
     double match_radius = 20;     // evaluation: Table I match distance
+    int views = 1;                // dense scoring: dihedral test-time views (1, 2, 4 or 8)
 
     // Reference-based defaults: sketch / floorplan / satellite. Throws UsageError otherwise.
     static NodeModelParams defaults_for(const std::string& map_type);

@@ -31,6 +31,7 @@ struct NodeOptions {
     ScoringMode mode = ScoringMode::dense;
     int batch = 256;              // per_patch batch size
     int refine = 2;               // dense: shift-and-stitch passes per axis (lattice = stride / refine)
+    int views = 0;                // dense: dihedral test-time views 1, 2, 4 or 8; 0 = the model's
 };
 
 // Scores of a regular grid: point (c, r) is at native pixel (c step, r step).
@@ -58,9 +59,12 @@ struct ClusterOptions {
 
 // Scores the grid over an 8-bit BGR map. Dense mode runs refine x refine shifted fully-
 // convolutional passes (shift-and-stitch; each lattice value is exactly a patch pass) and
-// interpolates the logits bilinearly onto the grid. Throws std::invalid_argument on an empty image.
+// interpolates the logits bilinearly onto the grid; with views > 1 it averages the logits of that
+// many dihedral transforms of the map (1: as is; 2: + mirrored in x; 4: + mirrored in y and both;
+// 8: + the four transposed), 0 = the model's. dense_exact and per_patch read one view. Throws
+// std::invalid_argument on an empty image or a views count other than 0, 1, 2, 4, 8.
 ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, ScoringMode mode, int batch = 256,
-                     int refine = 2);
+                     int refine = 2, int views = 0);
 
 // GrowCompactClusters-style: seeds in decreasing score order; a seed grows over 8-connected
 // surviving grid points while each new point is within radius of the seed and the cluster's

@@ -1,0 +1,85 @@
+// sam-train-export as a command: usage errors, bad model files, and `tune` (re-tuning a node
+// model's threshold and cluster radius on other maps, with test-time views) keeping the weights.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "sam/nodes/node_model.hpp"
+#include "sam_test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct SamTrainExport : ::testing::Test {
+    fs::path dir = fs::temp_directory_path() / ("sam_train_export_cli_test_" + std::to_string(::getpid()));
+    std::string tool = std::string(sam::test::tools_dir) + "/sam-train-export/sam-train-export";
+    std::string synth = std::string(sam::test::tools_dir) + "/sam-synth/sam-synth";
+    void SetUp() override {
+        fs::create_directories(dir);
+        torch::manual_seed(2);
+        sam::nodes::NodeModel m;
+        sam::nodes::NodeNetOptions o;
+        o.encoder.width_mult(0.35);
+        m.net = sam::nodes::NodeNet(o);
+        m.params = sam::nodes::NodeModelParams::defaults_for("sketch");
+        m.params.threshold = 0.42;
+        m.save((dir / "m.pt").string());
+        ASSERT_EQ(std::system((synth + " -t sketch -s 7 -n 2 -o " + (dir / "maps").string() + " > /dev/null 2>&1").c_str()), 0);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    int run(const std::string& args) {
+        return WEXITSTATUS(std::system((tool + " " + args + " 2> " + (dir / "err.txt").string()).c_str()));
+    }
+    std::string err() const {
+        std::ifstream in(dir / "err.txt");
+        std::stringstream s;
+        s << in.rdbuf();
+        return s.str();
+    }
+};
+}  // namespace
+
+TEST_F(SamTrainExport, TuneKeepsTheWeightsAndStoresViews) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps --views 4 --threads 1 -o " + d + "/t.pt"), 0) << err();
+    auto a = sam::nodes::NodeModel::load(d + "/m.pt");
+    auto b = sam::nodes::NodeModel::load(d + "/t.pt");
+    EXPECT_EQ(b.params.views, 4);
+    EXPECT_EQ(b.card["validation"]["views"], 4);
+    EXPECT_EQ(b.card["validation"]["maps"].size(), 2u);
+    EXPECT_TRUE(b.card["validation"]["tuned"].get<bool>());
+    EXPECT_EQ(b.params.threshold, b.card["validation"]["threshold"].get<double>());
+    auto pa = a.net->named_parameters(true);
+    for (const auto& p : b.net->named_parameters(true)) EXPECT_TRUE(torch::equal(p.value(), pa[p.key()])) << p.key();
+    // --no-tune only validates: the threshold stays, the old validation is kept beside the new.
+    ASSERT_EQ(run("tune " + d + "/t.pt --val " + d + "/maps --no-tune --views 1 --threads 1 -o " + d + "/v.pt"), 0) << err();
+    auto c = sam::nodes::NodeModel::load(d + "/v.pt");
+    EXPECT_EQ(c.params.threshold, b.params.threshold);
+    EXPECT_EQ(c.params.views, 1);
+    EXPECT_FALSE(c.card["validation"]["tuned"].get<bool>());
+    EXPECT_EQ(c.card["previous_validation"]["views"], 4);
+}
+
+TEST_F(SamTrainExport, ErrorsAndUsage) {
+    const auto d = dir.string();
+    std::ofstream(d + "/bad.pt") << "not a model";
+    EXPECT_EQ(run("tune " + d + "/bad.pt --val " + d + "/maps -o " + d + "/x.pt"), 1);
+    EXPECT_NE(err().find("bad.pt"), std::string::npos) << err();
+    EXPECT_FALSE(fs::exists(dir / "x.pt"));
+    EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/missing -o " + d + "/x.pt"), 1);
+    EXPECT_FALSE(fs::exists(dir / "x.pt"));
+    EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps --views 3 -o " + d + "/x.pt"), 2);
+    EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps -o " + d + "/m.pt"), 2);  // exists, no --overwrite
+    EXPECT_EQ(sam::nodes::NodeModel::load(d + "/m.pt").params.threshold, 0.42);
+    EXPECT_EQ(run("node --type sketch -o " + d + "/x.pt"), 2);  // no --data
+    EXPECT_EQ(run("node --type boat --data " + d + "/maps -o " + d + "/x.pt"), 2);
+    EXPECT_EQ(run("node --type sketch --data " + d + "/maps --views 5 -o " + d + "/x.pt"), 2);
+    EXPECT_EQ(run(""), 2);  // a subcommand is required
+    EXPECT_EQ(run("--bogus"), 2);
+    EXPECT_EQ(run("--help > /dev/null"), 0);
+    EXPECT_EQ(run("tune --help > /dev/null"), 0);
+}
