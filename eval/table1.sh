@@ -47,15 +47,6 @@ failed=0
 
 column_status() { printf '%s\t%s\t%s\n' "$1" "$2" "$3" >> "$OUT/columns.tsv"; }
 
-# The image beside a reference annotation NAME_graph.json.
-ref_image() {
-    local e
-    for e in jpeg jpg png; do
-        if [ -f "$1/$2.$e" ]; then printf '%s\n' "$1/$2.$e"; return 0; fi
-    done
-    return 1
-}
-
 # Writes OUT/TYPE/maps.tsv (name, image, ground truth) for the reference maps of a column.
 prepare_reference() { # TYPE SUBDIR NAMES...
     local type=$1 dir=$REF/$2 name img n=0

@@ -6,13 +6,15 @@
 #
 # Data (generated maps are made here with sam-synth, deterministically; seed ranges in
 # datasets/README.md):
-#   sketch:    reference hand_drawn AS6_L4 AS6_L5 COM2_L1 COM2_L2 COM3_L2 + 20 generated
-#              sketches (seeds 0-19); validation COM2_L3 ICUBE_L3 (held out).
+#   sketch:    reference hand_drawn AS6_L4 AS6_L5 COM2_L1 COM2_L2 COM3_L2 + 80 generated
+#              sketches (seeds 0-79; the edge model: 0-19); validation COM2_L3 ICUBE_L3 (held out).
 #   satellite: reference satmap TuasSouth1 TuasSouth2 (+ 80 generated satellite maps, seeds
 #              0-79, for the edge model); validation TuasSouth3 (held out).
 #   floorplan: 80 generated floor-plans (seeds 0-79); validation seeds 100000-100009; Table I
 #              tests on seeds 200000-200019, never seen here.
-# Node models: threshold and cluster radius are tuned on the validation maps (card records it).
+# Node models: threshold and cluster radius are tuned on maps apart from Table I's test maps
+# (card records which): sketch on 10 generated sketches (seeds 100000-100009), floor-plan on the
+# 10 generated validation floor-plans, satellite on its own training maps (TuasSouth1, 2).
 # Edge models: one network per window, each capped at --budget seconds, so where the cap bites the
 # step count (in the card) depends on the machine's speed: only the node models are reproducible
 # to the byte.
@@ -32,9 +34,11 @@ if [ ! -d "$REF/hand_drawn" ] || [ ! -d "$REF/satmap" ]; then
 fi
 
 "$synth" -t sketch -s 0 -n 20 -o "$WORK/sketch-train" --overwrite > /dev/null
+"$synth" -t sketch -s 0 -n 80 -o "$WORK/sketch-train80" --overwrite > /dev/null
 "$synth" -t satellite -s 0 -n 80 -o "$WORK/satellite-train" --overwrite > /dev/null
 "$synth" -t floorplan -s 0 -n 80 -o "$WORK/floorplan-train" --overwrite > /dev/null
 "$synth" -t floorplan -s 100000 -n 10 -o "$WORK/floorplan-val" --overwrite > /dev/null
+"$synth" -t sketch -s 100000 -n 10 -o "$WORK/sketch-val" --overwrite > /dev/null
 
 node() {  # TYPE NAME ARGS...
     t=$1; shift; n=$1; shift
@@ -59,12 +63,27 @@ edge() {  # TYPE NAME ARGS...
 #   satellite, real maps only / with 80 generated: .684/.684, .596/.663; generated + route .521/.745
 #               (5000 steps); real only, 10000 steps: .697/.704, but by Table I's Hungarian
 #               matching .707/.714 against .745/.745 at 5000 steps (shipped)
-node sketch sketch_node.pt --finetune-steps 5000 --route-negatives 0.15 \
-    --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
-node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 \
+#   session 3: test-time views (mean logit over mirrored / transposed copies; sketch 5000 steps,
+#               same weights, tuned on COM2_L3 + ICUBE_L3): 1 / 2 / 4 / 8 views .636/.840,
+#               .646/.840, .759/.880, .763/.900; floor-plan (36000 steps, tuned on the 10
+#               validation maps) 1 / 4 / 8 views .620/.738, .711/.663, .737/.665; satellite
+#               (tuned on TuasSouth3) 1 / 2 / 4 / 8 views .684/.684, .774/.663, .597/.786, .620/.765
+#   sketch 15000 steps, tuned on 10 generated sketches (F1 there at 1 / 4 / 8 views), read on
+#               COM2_L3 + ICUBE_L3: with 20 generated sketches (594 s; .784 .801 .808)
+#               .750/.840, .830/.880, .763/.900; without SupCon (392 s) .837/.820 at 4 views;
+#               with 80 generated sketches (356 s; .792 .817 .824) .705/.860, .729/.860,
+#               .782/.860. Shipped: 80 generated, 8 views, the best F1 on the tuning maps.
+#   floor-plan 48000 steps (1195 s, over the 15-minute budget): .681/.729 at 8 views (36000: .737/.665)
+#   satellite tuned on 10 generated satellite maps instead: .580/.735 on TuasSouth3 (2 views);
+#               tuned on its training maps TuasSouth1, 2 (shipped): .789/.571
+node sketch sketch_node.pt --finetune-steps 15000 --route-negatives 0.15 --views 8 \
+    --data "$REF/hand_drawn" --exclude COM2_L3 ICUBE_L3 --data "$WORK/sketch-train80" --val "$WORK/sketch-val" &
+node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 --views 8 \
     --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
 wait
-node satellite satellite_node.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --val-maps TuasSouth3 &
+node satellite satellite_node.raw.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --exclude TuasSouth3 &&
+    "$train" tune "$OUT/satellite_node.raw.pt" --views 2 --threads 1 --val "$REF/satmap" --val-maps TuasSouth1 TuasSouth2 \
+        -o "$OUT/satellite_node.pt" --overwrite 2>> "$OUT/satellite_node.raw.pt.log" &
 edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 wait
