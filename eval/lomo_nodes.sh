@@ -29,7 +29,7 @@ TRAIN=$(sam_tool sam-train-export) || exit 1
 case $type in
 sketch)
     dir=$REF/hand_drawn
-    recipe=(--pretrain-steps 1000 --finetune-steps "${STEPS:-15000}" --route-negatives 0.15 --views 8)
+    recipe=(--pretrain-steps 1000 --finetune-steps "${STEPS:-15000}" --route-negatives 0.15 --views 4)
     ;;
 satellite)
     dir=$REF/satmap

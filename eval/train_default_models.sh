@@ -72,11 +72,13 @@ edge() {  # TYPE NAME ARGS...
 #               COM2_L3 + ICUBE_L3: with 20 generated sketches (594 s; .784 .801 .808)
 #               .750/.840, .830/.880, .763/.900; without SupCon (392 s) .837/.820 at 4 views;
 #               with 80 generated sketches (356 s; .792 .817 .824) .705/.860, .729/.860,
-#               .782/.860. Shipped: 80 generated, 8 views, the best F1 on the tuning maps.
+#               .782/.860. Shipped: 80 generated, 4 views (the tuning maps' F1 favours 8 by .007,
+#               leave-one-map-out over the 7 reference sketches favours 4, .787 against .764,
+#               and 8 views push the whole read past 1 s: 1.12 s against 0.97 s).
 #   floor-plan 48000 steps (1195 s, over the 15-minute budget): .681/.729 at 8 views (36000: .737/.665)
 #   satellite tuned on 10 generated satellite maps instead: .580/.735 on TuasSouth3 (2 views);
 #               tuned on its training maps TuasSouth1, 2 (shipped): .789/.571
-node sketch sketch_node.pt --finetune-steps 15000 --route-negatives 0.15 --views 8 \
+node sketch sketch_node.pt --finetune-steps 15000 --route-negatives 0.15 --views 4 \
     --data "$REF/hand_drawn" --exclude COM2_L3 ICUBE_L3 --data "$WORK/sketch-train80" --val "$WORK/sketch-val" &
 node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 --views 8 \
     --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
