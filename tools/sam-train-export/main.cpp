@@ -100,16 +100,13 @@ struct NodeCommand {
             throw UsageError(output + " exists (use --overwrite)");
         if (patch < 3 || patch % 2 == 0) throw UsageError("--patch must be odd and >= 3");
         if (!val_names.empty() && !val.empty()) throw UsageError("give --val or --val-maps, not both");
-        std::vector<train::TrainingMap> maps, vmaps;
-        for (const auto& d : data)
-            for (auto& m : train::load_maps(d)) maps.push_back(std::move(m));
+        std::vector<train::TrainingMap> maps = load_all(data), vmaps;
         if (!exclude.empty()) maps = train::select_maps(std::move(maps), exclude, false);
         if (!val_names.empty()) {
             vmaps = train::select_maps(maps, val_names, true);
             maps = train::select_maps(std::move(maps), val_names, false);
         }
-        for (const auto& d : val)
-            for (auto& m : train::load_maps(d)) vmaps.push_back(std::move(m));
+        for (auto& m : load_all(val)) vmaps.push_back(std::move(m));
         if (maps.empty()) throw UsageError("no training maps left");
 
         train.params = nodes::NodeModelParams::defaults_for(type);
@@ -138,7 +135,6 @@ struct NodeCommand {
         return cli::exit_ok;
     }
 };
-
 
 // Re-validates a trained node model on other maps, or with another number of test-time views,
 // and writes it with the threshold and cluster radius tuned there (the weights are unchanged).
