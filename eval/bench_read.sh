@@ -11,12 +11,16 @@ BUILD=${BUILD:-$here/build}
 RUNS=${RUNS:-7}
 THREADS=${THREADS:-2}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
-read_tool="$BUILD/tools/sam-read/sam-read"
+log() { printf 'bench_read: %s\n' "$*" >&2; }
+# shellcheck source=eval/tools.sh
+. "$here/eval/tools.sh"
+read_tool=$(sam_tool sam-read) || exit 1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 map=${1:-$here/../shared/data/reference/hand_drawn/COM2_L3.jpeg}
 if [ ! -f "$map" ]; then
-    "$BUILD/tools/sam-synth/sam-synth" -t sketch -s 200000 -o "$tmp" > /dev/null
+    synth=$(sam_tool sam-synth) || exit 1
+    "$synth" -t sketch -s 200000 -o "$tmp" > /dev/null
     map="$tmp/sketch_200000.png"
 fi
 # Seconds of one run of "$@", to the millisecond.

@@ -42,9 +42,7 @@ int main(int argc, char** argv) {
     return sam::cli::run(app, argc, argv, [&] {
         sam::nn::set_threads(threads);
         auto model = sam::nodes::NodeModel::load(model_path);
-        std::vector<sam::train::TrainingMap> maps;
-        for (const auto& d : data)
-            for (auto& m : sam::train::load_maps(d)) maps.push_back(std::move(m));
+        auto maps = sam::train::load_maps(data);
         if (!names.empty()) maps = sam::train::select_maps(std::move(maps), names, true);
         sam::nodes::NodeOptions o;
         o.threshold = threshold;

@@ -1,4 +1,4 @@
-# Sourced by eval/table1.sh, eval/regression.sh and eval/lomo_nodes.sh (bash): sets SAM_READ,
+# Sourced by eval/table1.sh, regression.sh, lomo_nodes.sh, bench_read.sh (bash): sets SAM_READ,
 # SAM_EVAL, SAM_ANNOTATE and SAM_SYNTH to the tools under $BUILD, a build tree
 # (tools/<tool>/<tool>) or a flat folder of binaries; logs with the caller's log() and returns 1
 # when one is missing. ref_image finds a reference map's picture.

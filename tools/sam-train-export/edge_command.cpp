@@ -1,7 +1,6 @@
 #include "edge_command.hpp"
 
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -46,8 +45,7 @@ void EdgeCommand::setup(CLI::App& app) {
 }
 
 int EdgeCommand::run() {
-    namespace fs = std::filesystem;
-    if (!m_overwrite && m_output != "-" && fs::exists(m_output)) throw UsageError(m_output + " exists (use --overwrite)");
+    cli::require_new_output(m_output, m_overwrite);
     if (!m_val_names.empty() && !m_val.empty()) throw UsageError("give --val or --val-maps, not both");
     edges::Encoding enc;
     try {

@@ -4,7 +4,6 @@
 //   sam-train-export tune node.pt --val DIR_OR_MANIFEST [--views 8] -o retuned.pt
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -22,13 +21,6 @@ const char* malloc_conf = "dirty_decay_ms:-1,muzzy_decay_ms:-1";
 }
 
 namespace {
-
-std::vector<sam::train::TrainingMap> load_all(const std::vector<std::string>& sources) {
-    std::vector<sam::train::TrainingMap> maps;
-    for (const auto& d : sources)
-        for (auto& m : sam::train::load_maps(d)) maps.push_back(std::move(m));
-    return maps;
-}
 
 // Validates (and with tune, tunes beta_cp and the cluster radius) on vmaps, records it in the card.
 void validate(sam::nodes::NodeModel& model, const std::vector<sam::train::TrainingMap>& vmaps, bool tune) {
@@ -96,17 +88,16 @@ struct NodeCommand {
 
     int run() {
         using namespace sam;
-        if (!overwrite && output != "-" && std::ifstream(output).good())
-            throw UsageError(output + " exists (use --overwrite)");
+        cli::require_new_output(output, overwrite);
         if (patch < 3 || patch % 2 == 0) throw UsageError("--patch must be odd and >= 3");
         if (!val_names.empty() && !val.empty()) throw UsageError("give --val or --val-maps, not both");
-        std::vector<train::TrainingMap> maps = load_all(data), vmaps;
+        std::vector<train::TrainingMap> maps = train::load_maps(data), vmaps;
         if (!exclude.empty()) maps = train::select_maps(std::move(maps), exclude, false);
         if (!val_names.empty()) {
             vmaps = train::select_maps(maps, val_names, true);
             maps = train::select_maps(std::move(maps), val_names, false);
         }
-        for (auto& m : load_all(val)) vmaps.push_back(std::move(m));
+        for (auto& m : train::load_maps(val)) vmaps.push_back(std::move(m));
         if (maps.empty()) throw UsageError("no training maps left");
 
         train.params = nodes::NodeModelParams::defaults_for(type);
@@ -162,11 +153,10 @@ struct TuneCommand {
 
     int run() {
         using namespace sam;
-        if (!overwrite && output != "-" && std::ifstream(output).good())
-            throw UsageError(output + " exists (use --overwrite)");
+        cli::require_new_output(output, overwrite);
         nn::set_threads(threads);
         nodes::NodeModel model = nodes::NodeModel::load(model_path);
-        auto vmaps = load_all(val);
+        auto vmaps = train::load_maps(val);
         if (!val_names.empty()) vmaps = train::select_maps(std::move(vmaps), val_names, true);
         if (vmaps.empty()) throw UsageError("no maps to tune on");
         if (views > 0) model.params.views = views;

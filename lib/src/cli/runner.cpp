@@ -1,5 +1,6 @@
 #include "sam/cli/runner.hpp"
 
+#include <filesystem>
 #include <iostream>
 #include <new>
 
@@ -28,6 +29,10 @@ void set_log_options(const CommonOptions& options, std::string tool) {
 }
 
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+void require_new_output(const std::string& output, bool overwrite) {
+    if (!overwrite && output != "-" && std::filesystem::exists(output)) throw UsageError(output + " exists (use --overwrite)");
+}
 
 void log(int level, const std::string& message) {
     if (g_options.quiet || level > g_options.verbosity) return;

@@ -103,7 +103,7 @@ NodeModelParams NodeModelParams::from_json(const nlohmann::json& j) {
     p.positive_radius = j.at("positive_radius").get<double>();
     p.match_radius = j.at("match_radius").get<double>();
     p.views = j.value("views", 1);  // cards before test-time views read one
-    if (p.views != 1 && p.views != 2 && p.views != 4 && p.views != 8) throw std::invalid_argument("views must be 1, 2, 4 or 8");
+    if (!valid_views(p.views)) throw std::invalid_argument("views must be 1, 2, 4 or 8");
     if (p.input_scale <= 0 || p.input_scale > 4 || p.grid_step <= 0 || p.cluster_radius <= 0)
         throw std::invalid_argument("node parameter out of range");
     return p;

@@ -197,7 +197,7 @@ ScoreGrid score_grid(const cv::Mat& image, NodeModel& model, double grid_step, S
     if (image.empty()) throw std::invalid_argument("empty map image");
     if (grid_step <= 0) throw std::invalid_argument("grid step must be positive");
     if (views == 0) views = model.params.views;
-    if (views != 1 && views != 2 && views != 4 && views != 8)
+    if (!NodeModelParams::valid_views(views))
         throw std::invalid_argument("views must be 1, 2, 4 or 8 (got " + std::to_string(views) + ")");
     model.net->eval();
     switch (mode) {

@@ -56,6 +56,13 @@ TrainingMap load_map(const std::string& image_path, const std::string& graph_pat
     return m;
 }
 
+std::vector<TrainingMap> load_maps(const std::vector<std::string>& sources) {
+    std::vector<TrainingMap> maps;
+    for (const auto& source : sources)
+        for (auto& m : load_maps(source)) maps.push_back(std::move(m));
+    return maps;
+}
+
 std::vector<TrainingMap> load_maps(const std::string& source) {
     std::vector<TrainingMap> out;
     const fs::path path(source);

@@ -41,4 +41,8 @@ void log(int level, const std::string& message);
 void set_log_options(const CommonOptions& options, std::string tool);
 bool stderr_is_tty();
 
+// Throws UsageError when output (not "-") exists and overwrite is off: for tools that check
+// before long work rather than when they write.
+void require_new_output(const std::string& output, bool overwrite);
+
 }  // namespace sam::cli

@@ -71,6 +71,7 @@ struct NodeModelParams {
     double positive_radius = 15;  // training: native pixels around a changepoint
     double match_radius = 20;     // evaluation: Table I match distance
     int views = 1;                // dense scoring: dihedral test-time views (1, 2, 4 or 8)
+    static bool valid_views(int v) { return v == 1 || v == 2 || v == 4 || v == 8; }
 
     // Reference-based defaults: sketch / floorplan / satellite. Throws UsageError otherwise.
     static NodeModelParams defaults_for(const std::string& map_type);

@@ -29,6 +29,8 @@ struct TrainingMap {
 //    (sam-synth writes one of these).
 // Graph files are GraphML or reference JSON (by extension). Throws IoError / FormatError.
 std::vector<TrainingMap> load_maps(const std::string& source);
+// The maps of several sources, in order.
+std::vector<TrainingMap> load_maps(const std::vector<std::string>& sources);
 
 // One map from an image and a graph file.
 TrainingMap load_map(const std::string& image_path, const std::string& graph_path);
