@@ -1,9 +1,11 @@
 # One library target per stage: sam_<stage>. A stage's folder is optional so that
 # stages can land one at a time; the order is the dependency order.
 set(SAM_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
-set(SAM_STAGES graph io cli eval draw synth osm)
+# nav (planner, localisation inference, runtime) and sim (the navigation simulator) need no
+# LibTorch: the GLN runs from exported weights, so sam-nav starts fast and stays small.
+set(SAM_STAGES graph io cli eval draw synth osm nav sim)
 if(SAM_WITH_TORCH)
-  list(APPEND SAM_STAGES nn nodes edges train nav)
+  list(APPEND SAM_STAGES nn nodes edges train)
 endif()
 foreach(stage IN LISTS SAM_STAGES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/CMakeLists.txt)
