@@ -6,6 +6,7 @@ std::unique_ptr<Command> make_import_command();
 std::unique_ptr<Command> make_export_command();
 std::unique_ptr<Command> make_validate_command();
 std::unique_ptr<Command> make_osm_command();
+std::unique_ptr<Command> make_from_mask_command();
 std::unique_ptr<Command> make_export_geo_command();
 std::unique_ptr<Command> make_draw_command();
 std::unique_ptr<Command> make_edit_command();
@@ -21,6 +22,7 @@ std::vector<std::unique_ptr<Command>> all_commands() {
     out.push_back(make_export_command());
     out.push_back(make_validate_command());
     out.push_back(make_osm_command());
+    out.push_back(make_from_mask_command());
     out.push_back(make_export_geo_command());
     out.push_back(make_draw_command());
     out.push_back(make_edit_command());

@@ -105,30 +105,34 @@ std::vector<int> assign_behaviours(const std::vector<double>& turns, double thre
     return out;
 }
 
-}  // namespace
-
-Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptions& opt, SamBuildStats* stats) {
+// frame == nullptr: an image without georeference (road networks read from a mask); the
+// metric coordinates are then pixels and the nodes get no geo_x/geo_y.
+Sam build_sam_impl(const RoadNetwork& net, const GeoFrame* frame, const SamBuildOptions& opt, SamBuildStats* stats) {
     SamBuildStats st;
     Sam sam(BehaviourSet::decision());
     const BehaviourSet& set = sam.behaviours();
     const int fwd = set.index_of("go-forward");
     auto& gp = sam.props();
-    const auto& ref = frame.reference();
-    gp.image_width = ref.width;
-    gp.image_height = ref.height;
     gp.map_type = "satellite";
-    gp.crs = ref.crs;
-    gp.geotransform = ref.geotransform;
+    if (frame) {
+        const auto& ref = frame->reference();
+        gp.image_width = ref.width;
+        gp.image_height = ref.height;
+        gp.crs = ref.crs;
+        gp.geotransform = ref.geotransform;
+    }
 
     auto add = [&](NodeKind kind, const GeoPoint& p, const std::string& role, std::size_t key) {
         NodeProps np;
         np.kind = kind;
         np.x = p.px;
         np.y = p.py;
-        double gx = 0, gy = 0;
-        frame.pixel_to_crs(p.px, p.py, gx, gy);
-        np.geo_x = gx;
-        np.geo_y = gy;
+        if (frame) {
+            double gx = 0, gy = 0;
+            frame->pixel_to_crs(p.px, p.py, gx, gy);
+            np.geo_x = gx;
+            np.geo_y = gy;
+        }
         np.extra["osm_role"] = role;
         np.extra["osm_key"] = std::to_string(key);
         return sam.add_node(std::move(np));
@@ -151,7 +155,8 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
             for (auto& arm : arms[k]) {
                 const Road& road = net.roads[arm.road];
                 const double len = road.length_m();
-                const double s = std::min(opt.arm_offset_m, opt.arm_fraction * len);
+                const double offset = n.arm_offset_m > 0 ? n.arm_offset_m : opt.arm_offset_m;
+                const double s = std::min(offset, opt.arm_fraction * len);
                 arm.along = arm.at_from ? s : len - s;
                 arm.pos = point_at(road.line, arm.along);
                 arm.sam_node = add(NodeKind::changepoint, arm.pos, std::string(to_string(n.kind)) + "-arm", k);
@@ -278,6 +283,16 @@ Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptio
     }
     if (stats) *stats = st;
     return sam;
+}
+
+}  // namespace
+
+Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptions& opt, SamBuildStats* stats) {
+    return build_sam_impl(net, &frame, opt, stats);
+}
+
+Sam build_sam(const RoadNetwork& net, const SamBuildOptions& opt, SamBuildStats* stats) {
+    return build_sam_impl(net, nullptr, opt, stats);
 }
 
 }  // namespace sam::osm

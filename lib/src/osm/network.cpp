@@ -257,6 +257,12 @@ void split_curves(RoadNetwork& net, const NetworkOptions& opt) {
 
 }  // namespace
 
+void simplify_road_network(RoadNetwork& net, const NetworkOptions& opt) {
+    splice_pass_through(net);
+    split_bends(net, opt);
+    split_curves(net, opt);
+}
+
 const char* to_string(RoadNodeKind kind) {
     switch (kind) {
         case RoadNodeKind::junction:
@@ -526,9 +532,7 @@ RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const
         if (!r.forward && !r.backward) continue;  // contradictory oneway tags
         net.roads.push_back(std::move(r));
     }
-    splice_pass_through(net);
-    split_bends(net, opt);
-    split_curves(net, opt);
+    simplify_road_network(net, opt);
     if (net.roads.empty())
         throw Error("no overlap between the OSM roads and the image: no road is left inside the image");
     return net;

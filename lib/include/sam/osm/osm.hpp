@@ -78,6 +78,9 @@ struct RoadNode {
     GeoPoint pos;
     std::vector<std::int64_t> osm_nodes;  // OSM nodes merged into it (junctions)
     std::string name;                     // destinations
+    // Junctions and bends: the arm offset of this cluster, metres (> 0 overrides
+    // SamBuildOptions::arm_offset_m; networks read from a mask scale it with the road width).
+    double arm_offset_m = 0.0;
 };
 
 struct Road {
@@ -120,6 +123,12 @@ struct NetworkOptions {
 // splits roads at sharp bends. Throws Error when no road lies inside the image.
 RoadNetwork build_road_network(const OsmData& data, const GeoFrame& frame, const NetworkOptions& options = {});
 
+// The last steps of build_road_network, for networks made otherwise (from a road mask):
+// splices roads through junction nodes with exactly two road ends, drops nodes no road
+// touches (renumbering), then splits roads at sharp bends and long curves (options' bend and
+// max_deviation fields; their metres are the GeoPoints' mx/my units).
+void simplify_road_network(RoadNetwork& net, const NetworkOptions& options);
+
 struct DestinationSpec {
     double lon = 0.0, lat = 0.0;
     std::string name;
@@ -157,6 +166,10 @@ struct SamBuildStats {
 // image CRS and the graph's crs, geotransform, image size and map_type "satellite" set.
 Sam build_sam(const RoadNetwork& net, const GeoFrame& frame, const SamBuildOptions& options = {},
               SamBuildStats* stats = nullptr);
+
+// The same for a network without georeference (GeoPoint mx/my = px/py): map_type
+// "satellite", no CRS, geotransform, image size or node geo_x/geo_y (the caller sets the size).
+Sam build_sam(const RoadNetwork& net, const SamBuildOptions& options = {}, SamBuildStats* stats = nullptr);
 
 // ---------------------------------------------------------------- Export
 

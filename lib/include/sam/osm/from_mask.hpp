@@ -1,0 +1,80 @@
+// Ground-truth SAM from a binary road mask (aerial road segmentation, or sam-synth --masks):
+// clean the mask, skeletonise it (Zhang-Suen), turn the skeleton into a road network
+// (junction clusters, ends, exits at the image border, pruned spurs, per-road widths from the
+// distance transform) and place the SAM exactly as the OSM ground truth does (build_sam:
+// arm changepoints, cluster edges by turn angle, go-forward road edges, destinations at
+// dead ends and exits, heading slots by the documented rule). docs/osm.md, "From a mask".
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "sam/graph/sam.hpp"
+#include "sam/osm/osm.hpp"
+
+namespace sam::osm {
+
+struct FromMaskOptions {
+    int threshold = 127;  // mask pixels above it are road (any channel count; grey = mean)
+    int open_px = 1;      // radius of the morphological opening (specks, thin bridges); 0 = none
+    int close_px = 2;     // radius of the closing (cracks, small gaps); 0 = none
+    // Road components smaller than this (px^2) are dropped; holes smaller are filled.
+    // < 0 = auto: 3 x and 2 x the squared road width.
+    double min_area_px = -1.0;
+    double min_hole_px = -1.0;
+    // Typical road width (px): scales the automatic thresholds and the corner window.
+    // 0 = auto: median of 2 x distance transform - 1 over the skeleton.
+    double road_width_px = 0.0;
+    // Arm changepoints sit node_k x the widest arm's width from a junction or corner centre
+    // (sam-synth's satellite worlds use 1.2-1.7).
+    double node_k = 1.45;
+    double arm_fraction = 0.4;  // ... at most this fraction of the arm (as build_sam)
+    // Spurs (branches to a dead end) shorter than this are skeleton noise; < 0 = auto: the
+    // road width. Branches to the image border are kept down to half of it.
+    double min_branch_px = -1.0;
+    // Skeleton junction pixels joined by a chain shorter than this are one junction (the
+    // little triangles thinning leaves). Larger values also merge the two T's a crossroad
+    // skeleton sometimes splits into, but measured on the generated maps they cost more than
+    // they gain (docs/osm.md). < 0 = auto: the road width.
+    double merge_px = 2.0;
+    double corner_angle_deg = 45.0;  // bends at least this sharp become two-node corners; 0 = none
+    // The bend is measured between chords this long on each side of a skeleton vertex
+    // (longer than the skeleton's pixel jitter); < 0 = auto: corner_window_k x road width.
+    double corner_window_px = -1.0;
+    double corner_window_k = 3.0;
+    double max_deviation_px = 0.0;   // waypoints on curves straying farther (px); 0 = none
+    double turn_threshold_deg = 45.0;
+    double uturn_deg = 160.0;
+    // An end within this many pixels of the image border is an exit (boundary destination).
+    double border_px = 2.0;
+
+    // false with a message when a value is out of range.
+    bool is_valid(std::string* error) const;
+};
+
+struct FromMaskStats {
+    double road_width_px = 0.0;  // the width used (given or estimated)
+    std::size_t road_pixels = 0, skeleton_pixels = 0;
+    std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
+    std::size_t junctions = 0, corners = 0, dead_ends = 0, exits = 0;
+    SamBuildStats build;
+};
+
+// The road network of a mask, in pixels (GeoPoint mx/my = px/py): junction nodes carry their
+// arm offset (node_k x widest arm), ends are dead_end or boundary nodes (boundary ends moved
+// half a road width inside the border, as sam-synth places exits), bends are split off by
+// simplify_road_network. Throws Error when the mask holds no road.
+RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& options = {},
+                                   FromMaskStats* stats = nullptr);
+
+// The SAM of a mask (road_network_from_mask + build_sam), image size set from the mask,
+// map_type satellite, not georeferenced. Deterministic. Throws Error (no road) and
+// std::invalid_argument (options not valid, empty mask).
+Sam sam_from_mask(const cv::Mat& mask, const FromMaskOptions& options = {}, FromMaskStats* stats = nullptr);
+
+// The cleaned binary mask (0 / 255) and its Zhang-Suen skeleton (0 / 255), for drawing and
+// tests. width_px is the road width used for the automatic thresholds (0 = estimate it).
+cv::Mat clean_road_mask(const cv::Mat& mask, const FromMaskOptions& options, double width_px,
+                        FromMaskStats* stats = nullptr);
+cv::Mat thin_zhang_suen(const cv::Mat& binary);
+
+}  // namespace sam::osm

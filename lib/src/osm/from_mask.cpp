@@ -1,0 +1,477 @@
+// Road mask -> skeleton -> road network -> SAM (docs/osm.md, "From a road mask").
+#include "sam/osm/from_mask.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "sam/error.hpp"
+
+namespace sam::osm {
+namespace {
+
+// The 8 neighbours, clockwise from north (the order Zhang-Suen's P2..P9 use).
+constexpr int kDx[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
+
+struct UnionFind {
+    std::vector<int> p;
+    explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+    int find(int a) {
+        while (p[static_cast<std::size_t>(a)] != a) a = p[static_cast<std::size_t>(a)] = p[static_cast<std::size_t>(p[static_cast<std::size_t>(a)])];
+        return a;
+    }
+    void unite(int a, int b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) p[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // deterministic
+    }
+};
+
+cv::Mat to_binary(const cv::Mat& mask, int threshold) {
+    if (mask.empty()) throw std::invalid_argument("sam_from_mask: empty mask");
+    cv::Mat grey;
+    if (mask.channels() == 3)
+        cv::cvtColor(mask, grey, cv::COLOR_BGR2GRAY);
+    else if (mask.channels() == 4)
+        cv::cvtColor(mask, grey, cv::COLOR_BGRA2GRAY);
+    else
+        grey = mask;
+    if (grey.depth() == CV_16U) grey.convertTo(grey, CV_8U, 1.0 / 257.0);
+    else if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
+    cv::Mat bin;
+    cv::threshold(grey, bin, threshold, 255, cv::THRESH_BINARY);
+    return bin;
+}
+
+cv::Mat disc(int r) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+}
+
+// Skeleton and distance transform of a binary image, computed on a copy padded by
+// replicating the border so that roads leaving the image run straight to its edge (and the
+// border is no obstacle for the distance transform); both cropped back to the image.
+void skeleton_and_distance(const cv::Mat& bin, int pad, cv::Mat& skel, cv::Mat& dist) {
+    cv::Mat padded;
+    cv::copyMakeBorder(bin, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+    cv::Mat s = thin_zhang_suen(padded);
+    cv::Mat d;
+    cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    const cv::Rect roi(pad, pad, bin.cols, bin.rows);
+    skel = s(roi).clone();
+    dist = d(roi).clone();
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+}
+
+// Road width from the distance transform at the centre line: the centre pixel of a road W
+// pixels wide lies about W/2 + 0.5 from the nearest background pixel.
+double width_from_distance(double d) {
+    return std::max(1.0, 2.0 * d - 1.0);
+}
+
+double dist_at(const cv::Mat& dist, double x, double y) {
+    const int c = std::clamp(static_cast<int>(std::lround(x)), 0, dist.cols - 1);
+    const int r = std::clamp(static_cast<int>(std::lround(y)), 0, dist.rows - 1);
+    return dist.at<float>(r, c);
+}
+
+// Width of a road: median over the middle half of its line (the ends reach into junctions,
+// where the distance transform is larger).
+double road_width(const std::vector<GeoPoint>& line, const cv::Mat& dist) {
+    std::vector<double> d;
+    const std::size_t n = line.size();
+    const std::size_t lo = n >= 4 ? n / 4 : 0, hi = n >= 4 ? n - n / 4 : n;
+    for (std::size_t i = lo; i < hi; ++i) d.push_back(dist_at(dist, line[i].px, line[i].py));
+    return width_from_distance(median(d));
+}
+
+double arc_length(const std::vector<cv::Point>& path) {
+    double s = 0;
+    for (std::size_t i = 1; i < path.size(); ++i) s += std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
+    return s;
+}
+
+GeoPoint pixel_point(double x, double y) {
+    return {x, y, x, y};
+}
+
+struct Branch {
+    int a = -1, b = -1;           // skeleton node pixels (ids)
+    std::vector<cv::Point> path;  // a ... b, 8-connected
+    double length = 0.0;
+    bool alive = true;
+};
+
+// Node pixels (neighbour count != 2) and the pixel chains between them.
+void trace_skeleton(const cv::Mat& skel, std::vector<cv::Point>& nodes, std::vector<int>& degree,
+                    std::vector<Branch>& branches) {
+    const int w = skel.cols, h = skel.rows;
+    auto on = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && skel.at<uchar>(y, x) != 0; };
+    std::vector<int> id(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), -1);
+    auto at = [&](int x, int y) -> int& { return id[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)]; };
+    auto count = [&](int x, int y) {
+        int n = 0;
+        for (int k = 0; k < 8; ++k) n += on(x + kDx[k], y + kDy[k]);
+        return n;
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!on(x, y)) continue;
+            const int n = count(x, y);
+            if (n == 2) continue;
+            at(x, y) = static_cast<int>(nodes.size());
+            nodes.emplace_back(x, y);
+            degree.push_back(n);
+        }
+    std::vector<char> visited(id.size(), 0);
+    for (std::size_t a = 0; a < nodes.size(); ++a) {
+        const cv::Point pa = nodes[a];
+        for (int k = 0; k < 8; ++k) {
+            const int qx = pa.x + kDx[k], qy = pa.y + kDy[k];
+            if (!on(qx, qy)) continue;
+            const int qn = at(qx, qy);
+            if (qn >= 0) {
+                if (qn > static_cast<int>(a)) branches.push_back({static_cast<int>(a), qn, {pa, {qx, qy}}});
+                continue;
+            }
+            auto& vq = visited[static_cast<std::size_t>(qy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(qx)];
+            if (vq) continue;
+            vq = 1;
+            Branch br;
+            br.a = static_cast<int>(a);
+            br.path = {pa, {qx, qy}};
+            cv::Point prev = pa, cur{qx, qy};
+            while (true) {
+                cv::Point next{-1, -1};
+                for (int j = 0; j < 8; ++j) {
+                    const cv::Point c{cur.x + kDx[j], cur.y + kDy[j]};
+                    if (c == prev || !on(c.x, c.y)) continue;
+                    next = c;
+                    break;
+                }
+                if (next.x < 0) break;  // cannot happen for a chain pixel (2 neighbours)
+                br.path.push_back(next);
+                const int nn = at(next.x, next.y);
+                if (nn >= 0) {
+                    br.b = nn;
+                    break;
+                }
+                auto& vn = visited[static_cast<std::size_t>(next.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(next.x)];
+                if (vn) break;
+                vn = 1;
+                prev = cur;
+                cur = next;
+            }
+            if (br.b >= 0) branches.push_back(std::move(br));
+        }
+    }
+    for (auto& br : branches) br.length = arc_length(br.path);
+}
+
+// Cuts `len` pixels of arc length off the end of line, returning the new end point.
+GeoPoint trim_end(std::vector<GeoPoint>& line, double len) {
+    double left = len;
+    while (line.size() > 2) {
+        const GeoPoint& a = line[line.size() - 2];
+        const GeoPoint& b = line.back();
+        const double d = std::hypot(b.px - a.px, b.py - a.py);
+        if (d > left) {
+            const double t = (d - left) / d;
+            line.back() = pixel_point(a.px + t * (b.px - a.px), a.py + t * (b.py - a.py));
+            return line.back();
+        }
+        left -= d;
+        line.pop_back();
+    }
+    // Two points left: keep at least 1 px of road.
+    const GeoPoint& a = line.front();
+    GeoPoint& b = line.back();
+    const double d = std::hypot(b.px - a.px, b.py - a.py);
+    if (d > 1.0) {
+        const double t = std::max(1.0, d - left) / d;
+        b = pixel_point(a.px + t * (b.px - a.px), a.py + t * (b.py - a.py));
+    }
+    return b;
+}
+
+}  // namespace
+
+bool FromMaskOptions::is_valid(std::string* error) const {
+    auto fail = [&](const std::string& m) {
+        if (error) *error = m;
+        return false;
+    };
+    if (threshold < 0 || threshold > 254) return fail("threshold must be 0..254");
+    if (open_px < 0 || close_px < 0 || open_px > 50 || close_px > 50) return fail("open/close radius must be 0..50 px");
+    if (!(road_width_px >= 0) || road_width_px > 1000) return fail("road width must be 0 (auto) or a positive number of px");
+    if (!(node_k > 0) || node_k > 10) return fail("node_k must be in (0, 10]");
+    if (!(arm_fraction > 0) || arm_fraction > 0.5) return fail("arm fraction must be in (0, 0.5]");
+    if (!(corner_angle_deg >= 0) || corner_angle_deg > 180) return fail("corner angle must be 0..180 degrees");
+    if (!(turn_threshold_deg > 0) || turn_threshold_deg >= 90) return fail("turn threshold must be in (0, 90) degrees");
+    if (!(max_deviation_px >= 0) || !(border_px >= 0)) return fail("max deviation and border must be >= 0");
+    if (!std::isfinite(min_area_px) || !std::isfinite(min_hole_px) || !std::isfinite(min_branch_px) ||
+        !std::isfinite(merge_px))
+        return fail("thresholds must be finite");
+    return true;
+}
+
+cv::Mat thin_zhang_suen(const cv::Mat& binary) {
+    CV_Assert(binary.type() == CV_8UC1);
+    cv::Mat img;
+    cv::copyMakeBorder(binary, img, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+    img = img > 0;
+    img /= 255;  // 0 / 1
+    std::vector<cv::Point> fg;
+    for (int y = 1; y < img.rows - 1; ++y)
+        for (int x = 1; x < img.cols - 1; ++x)
+            if (img.at<uchar>(y, x)) fg.emplace_back(x, y);
+    std::vector<cv::Point> kill;
+    bool changed = true;
+    while (changed) {
+        changed = false;
+        for (int step = 0; step < 2; ++step) {
+            kill.clear();
+            for (const auto& p : fg) {
+                int v[8];
+                int b = 0;
+                for (int k = 0; k < 8; ++k) b += v[k] = img.at<uchar>(p.y + kDy[k], p.x + kDx[k]);
+                if (b < 2 || b > 6) continue;
+                int a = 0;
+                for (int k = 0; k < 8; ++k) a += v[k] == 0 && v[(k + 1) % 8] == 1;
+                if (a != 1) continue;
+                // v[0] = P2 (N), v[2] = P4 (E), v[4] = P6 (S), v[6] = P8 (W).
+                if (step == 0 ? (v[0] * v[2] * v[4] == 0 && v[2] * v[4] * v[6] == 0)
+                              : (v[0] * v[2] * v[6] == 0 && v[0] * v[4] * v[6] == 0))
+                    kill.push_back(p);
+            }
+            for (const auto& p : kill) img.at<uchar>(p.y, p.x) = 0;
+            if (!kill.empty()) {
+                changed = true;
+                fg.erase(std::remove_if(fg.begin(), fg.end(), [&](const cv::Point& p) { return !img.at<uchar>(p.y, p.x); }),
+                         fg.end());
+            }
+        }
+    }
+    cv::Mat out = img(cv::Rect(1, 1, binary.cols, binary.rows)) * 255;
+    return out;
+}
+
+cv::Mat clean_road_mask(const cv::Mat& mask, const FromMaskOptions& opt, double width_px, FromMaskStats* stats) {
+    cv::Mat bin = to_binary(mask, opt.threshold);
+    if (opt.open_px > 0) cv::morphologyEx(bin, bin, cv::MORPH_OPEN, disc(opt.open_px));
+    if (opt.close_px > 0) cv::morphologyEx(bin, bin, cv::MORPH_CLOSE, disc(opt.close_px), cv::Point(-1, -1), 1,
+                                           cv::BORDER_REPLICATE);
+    if (width_px <= 0) return bin;
+    const double min_area = opt.min_area_px >= 0 ? opt.min_area_px : 3.0 * width_px * width_px;
+    const double min_hole = opt.min_hole_px >= 0 ? opt.min_hole_px : 2.0 * width_px * width_px;
+    cv::Mat labels, st, cen;
+    // Small road components.
+    const int n = cv::connectedComponentsWithStats(bin, labels, st, cen, 8, CV_32S);
+    std::vector<char> drop(static_cast<std::size_t>(n), 0);
+    std::size_t dropped = 0;
+    for (int i = 1; i < n; ++i)
+        if (st.at<int>(i, cv::CC_STAT_AREA) < min_area) drop[static_cast<std::size_t>(i)] = 1, ++dropped;
+    // Holes: background components not touching the border.
+    cv::Mat inv = bin == 0;
+    cv::Mat hl, hst, hcen;
+    const int nh = cv::connectedComponentsWithStats(inv, hl, hst, hcen, 4, CV_32S);
+    std::vector<char> fill(static_cast<std::size_t>(nh), 0);
+    std::size_t filled = 0;
+    for (int i = 1; i < nh; ++i) {
+        const int x = hst.at<int>(i, cv::CC_STAT_LEFT), y = hst.at<int>(i, cv::CC_STAT_TOP);
+        const int w = hst.at<int>(i, cv::CC_STAT_WIDTH), h = hst.at<int>(i, cv::CC_STAT_HEIGHT);
+        const bool border = x == 0 || y == 0 || x + w == bin.cols || y + h == bin.rows;
+        if (!border && hst.at<int>(i, cv::CC_STAT_AREA) < min_hole) fill[static_cast<std::size_t>(i)] = 1, ++filled;
+    }
+    for (int y = 0; y < bin.rows; ++y)
+        for (int x = 0; x < bin.cols; ++x) {
+            uchar& v = bin.at<uchar>(y, x);
+            if (v && drop[static_cast<std::size_t>(labels.at<int>(y, x))]) v = 0;
+            else if (!v && fill[static_cast<std::size_t>(hl.at<int>(y, x))]) v = 255;
+        }
+    if (stats) {
+        stats->dropped_components = dropped;
+        stats->filled_holes = filled;
+    }
+    return bin;
+}
+
+RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& opt, FromMaskStats* stats) {
+    std::string why;
+    if (!opt.is_valid(&why)) throw std::invalid_argument("sam_from_mask: " + why);
+    FromMaskStats st;
+    const int W = mask.cols, H = mask.rows;
+
+    // 1. Road width: given, or estimated on the opened/closed mask.
+    double width = opt.road_width_px;
+    if (width <= 0) {
+        const cv::Mat bin = clean_road_mask(mask, opt, 0.0);
+        cv::Mat sk, dt;
+        double maxd = 0;
+        cv::distanceTransform(bin, dt, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+        cv::minMaxLoc(dt, nullptr, &maxd);
+        skeleton_and_distance(bin, static_cast<int>(std::ceil(maxd)) + 2, sk, dt);
+        std::vector<double> d;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x)
+                if (sk.at<uchar>(y, x)) d.push_back(dt.at<float>(y, x));
+        if (d.empty()) throw Error("no road in the mask (nothing above the threshold after cleaning)");
+        width = width_from_distance(median(d));
+    }
+    st.road_width_px = width;
+
+    // 2. Clean, skeletonise.
+    const cv::Mat bin = clean_road_mask(mask, opt, width, &st);
+    st.road_pixels = static_cast<std::size_t>(cv::countNonZero(bin));
+    cv::Mat skel, dist;
+    skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);
+    st.skeleton_pixels = static_cast<std::size_t>(cv::countNonZero(skel));
+    if (st.skeleton_pixels == 0) throw Error("no road in the mask (nothing above the threshold after cleaning)");
+
+    // 3. Skeleton graph; junction pixels joined by short chains are one junction.
+    std::vector<cv::Point> px;
+    std::vector<int> pdeg;
+    std::vector<Branch> branches;
+    trace_skeleton(skel, px, pdeg, branches);
+    const double merge = opt.merge_px >= 0 ? opt.merge_px : width;
+    const double min_branch = opt.min_branch_px >= 0 ? opt.min_branch_px : width;
+    UnionFind uf(px.size());
+    for (const auto& br : branches)
+        if (pdeg[static_cast<std::size_t>(br.a)] >= 3 && pdeg[static_cast<std::size_t>(br.b)] >= 3 && br.length < merge)
+            uf.unite(br.a, br.b);
+    auto cl = [&](int p) { return uf.find(p); };
+    // Chains inside one junction are the junction itself (short loops, skeleton artefacts).
+    for (auto& br : branches)
+        if (cl(br.a) == cl(br.b) && (br.length < 3.0 * merge || br.path.size() <= 2)) br.alive = false;
+
+    auto at_border = [&](const cv::Point& p) {
+        return p.x < opt.border_px || p.y < opt.border_px || p.x > W - 1 - opt.border_px || p.y > H - 1 - opt.border_px;
+    };
+    // 4. Prune spurs: short branches from a junction to a free end, repeatedly (the two
+    // corner spurs of a square road end go in one pass, leaving the end at their fork).
+    std::vector<int> deg(px.size(), 0);
+    auto degrees = [&]() {
+        std::fill(deg.begin(), deg.end(), 0);
+        for (const auto& br : branches)
+            if (br.alive) ++deg[static_cast<std::size_t>(cl(br.a))], ++deg[static_cast<std::size_t>(cl(br.b))];
+    };
+    for (int iter = 0; iter < 50; ++iter) {
+        degrees();
+        std::vector<std::size_t> cut;
+        for (std::size_t i = 0; i < branches.size(); ++i) {
+            const auto& br = branches[i];
+            if (!br.alive) continue;
+            const int ca = cl(br.a), cb = cl(br.b);
+            const int da = deg[static_cast<std::size_t>(ca)], db = deg[static_cast<std::size_t>(cb)];
+            if (da != 1 && db != 1) continue;
+            const cv::Point end = da == 1 ? px[static_cast<std::size_t>(br.a)] : px[static_cast<std::size_t>(br.b)];
+            const double limit = at_border(end) ? 0.5 * min_branch : min_branch;
+            const bool spur = (da == 1) != (db == 1) && std::max(da, db) >= 3;
+            const bool fragment = da == 1 && db == 1;
+            if ((spur || fragment) && br.length < limit) cut.push_back(i);
+        }
+        if (cut.empty()) break;
+        for (auto i : cut) branches[i].alive = false;
+        st.pruned_spurs += cut.size();
+    }
+    degrees();
+
+    // 5. Road network: a node per cluster with roads, a road per branch (centre to centre).
+    RoadNetwork net;
+    std::vector<int> node_of(px.size(), -1);
+    std::vector<double> sx(px.size(), 0), sy(px.size(), 0), sn(px.size(), 0);
+    for (std::size_t p = 0; p < px.size(); ++p) {
+        const auto c = static_cast<std::size_t>(cl(static_cast<int>(p)));
+        sx[c] += px[p].x;
+        sy[c] += px[p].y;
+        sn[c] += 1;
+    }
+    for (std::size_t p = 0; p < px.size(); ++p) {
+        if (cl(static_cast<int>(p)) != static_cast<int>(p) || deg[p] == 0) continue;
+        RoadNode n;
+        n.pos = pixel_point(sx[p] / sn[p], sy[p] / sn[p]);
+        if (deg[p] >= 2)
+            n.kind = RoadNodeKind::junction;
+        else
+            n.kind = at_border(cv::Point(static_cast<int>(std::lround(n.pos.px)), static_cast<int>(std::lround(n.pos.py))))
+                         ? RoadNodeKind::boundary
+                         : RoadNodeKind::dead_end;
+        node_of[p] = static_cast<int>(net.nodes.size());
+        net.nodes.push_back(std::move(n));
+    }
+    for (const auto& br : branches) {
+        if (!br.alive) continue;
+        Road r;
+        r.from = node_of[static_cast<std::size_t>(cl(br.a))];
+        r.to = node_of[static_cast<std::size_t>(cl(br.b))];
+        r.line.push_back(net.nodes[static_cast<std::size_t>(r.from)].pos);
+        for (std::size_t i = 1; i + 1 < br.path.size(); ++i) r.line.push_back(pixel_point(br.path[i].x, br.path[i].y));
+        r.line.push_back(net.nodes[static_cast<std::size_t>(r.to)].pos);
+        r.highway = "road";
+        net.roads.push_back(std::move(r));
+    }
+    // Exits: the destination half a road width inside the border (as sam-synth places them).
+    for (auto& r : net.roads) {
+        for (int end = 0; end < 2; ++end) {
+            const int k = end == 0 ? r.from : r.to;
+            auto& node = net.nodes[static_cast<std::size_t>(k)];
+            if (node.kind != RoadNodeKind::boundary) continue;
+            if (end == 0) std::reverse(r.line.begin(), r.line.end());
+            node.pos = trim_end(r.line, 0.5 * road_width(r.line, dist));
+            if (end == 0) std::reverse(r.line.begin(), r.line.end());
+        }
+    }
+
+    // 6. Splice pass-through nodes, split sharp bends into corners (the OSM pipeline's code).
+    NetworkOptions no;
+    no.tolerance_m = 0;
+    no.bend_angle_deg = opt.corner_angle_deg;
+    no.bend_window_m = opt.corner_window_px >= 0 ? opt.corner_window_px : opt.corner_window_k * width;
+    no.bend_min_end_m = no.bend_window_m;
+    no.max_deviation_m = opt.max_deviation_px;
+    simplify_road_network(net, no);
+    if (net.roads.empty()) throw Error("no road in the mask (only skeleton fragments shorter than --min-branch)");
+
+    // 7. Each cluster's arm offset: node_k x its widest arm.
+    std::vector<double> widest(net.nodes.size(), 0.0);
+    for (const auto& r : net.roads) {
+        const double w = road_width(r.line, dist);
+        for (int k : {r.from, r.to}) widest[static_cast<std::size_t>(k)] = std::max(widest[static_cast<std::size_t>(k)], w);
+    }
+    for (std::size_t k = 0; k < net.nodes.size(); ++k) {
+        auto& n = net.nodes[k];
+        if (n.kind == RoadNodeKind::junction || n.kind == RoadNodeKind::bend) n.arm_offset_m = opt.node_k * widest[k];
+        st.junctions += n.kind == RoadNodeKind::junction;
+        st.corners += n.kind == RoadNodeKind::bend;
+        st.dead_ends += n.kind == RoadNodeKind::dead_end;
+        st.exits += n.kind == RoadNodeKind::boundary;
+    }
+    if (stats) *stats = st;
+    return net;
+}
+
+Sam sam_from_mask(const cv::Mat& mask, const FromMaskOptions& opt, FromMaskStats* stats) {
+    FromMaskStats st;
+    const RoadNetwork net = road_network_from_mask(mask, opt, &st);
+    SamBuildOptions bo;
+    bo.arm_offset_m = opt.node_k * st.road_width_px;
+    bo.arm_fraction = opt.arm_fraction;
+    bo.turn_threshold_deg = opt.turn_threshold_deg;
+    bo.uturn_deg = opt.uturn_deg;
+    Sam sam = build_sam(net, bo, &st.build);
+    sam.props().image_width = mask.cols;
+    sam.props().image_height = mask.rows;
+    if (stats) *stats = st;
+    return sam;
+}
+
+}  // namespace sam::osm

@@ -1,0 +1,264 @@
+// Tests of sam::osm::sam_from_mask (road mask -> SAM) and `sam-annotate from-mask`: hand-made
+// masks with known structure, and the generated satellite maps, whose free-space masks and
+// exact SAMs lib/synth gives, scored with lib/eval (end-to-end, 50 px).
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sam/error.hpp"
+#include "sam/eval/evaluate.hpp"
+#include "sam/graph/geometry.hpp"
+#include "sam/graph/validate.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/osm/from_mask.hpp"
+#include "sam/synth/dataset.hpp"
+#include "sam_test_paths.hpp"
+
+namespace fs = std::filesystem;
+using namespace sam;
+
+namespace {
+
+std::string tool() {
+    return std::string(sam::test::tools_dir) + "/sam-annotate/sam-annotate";
+}
+
+fs::path temp_dir() {
+    const fs::path d = fs::path(sam::test::binary_dir) / "tests" / "osm" / "tmp" /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+struct RunResult {
+    int code = -1;
+    std::string err;
+};
+
+RunResult run(const std::string& cmd, const fs::path& dir) {
+    const fs::path err = dir / "stderr.txt";
+    const int status = std::system((cmd + " 2> '" + err.string() + "'").c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.err = ss.str();
+    return r;
+}
+
+std::string q(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
+
+std::size_t count_kind(const Sam& sam, NodeKind kind) {
+    std::size_t n = 0;
+    for (auto v : sam.nodes()) n += sam.node(v).kind == kind;
+    return n;
+}
+
+// A plus-shaped crossroad of 14 px roads, arms leaving the image on all four sides, and a
+// dead-end spur: 4 + 3 changepoints, 4 exits + 1 dead end.
+cv::Mat cross_mask() {
+    cv::Mat m(300, 400, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(m, cv::Rect(0, 143, 400, 14), cv::Scalar(255), cv::FILLED);   // west-east at y = 150
+    cv::rectangle(m, cv::Rect(193, 0, 14, 300), cv::Scalar(255), cv::FILLED);   // north-south at x = 200
+    cv::rectangle(m, cv::Rect(300, 150, 14, 100), cv::Scalar(255), cv::FILLED);  // spur south at x = 307, to y = 250
+    return m;
+}
+
+TEST(FromMask, CrossroadAndTFollowTheReferencePattern) {
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(cross_mask(), {}, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_NEAR(st.road_width_px, 14.0, 1.5);
+    EXPECT_EQ(st.junctions, 2u);
+    EXPECT_EQ(st.exits, 4u);
+    EXPECT_EQ(st.dead_ends, 1u);
+    EXPECT_EQ(count_kind(sam, NodeKind::changepoint), 7u);
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 5u);
+    EXPECT_EQ(sam.props().map_type, "satellite");
+    EXPECT_EQ(sam.props().image_width, 400);
+    EXPECT_EQ(sam.props().image_height, 300);
+    // Arm nodes of the crossroad: node_k x width from (200, 150).
+    const double want = osm::FromMaskOptions{}.node_k * st.road_width_px;
+    int arms = 0;
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (n.kind != NodeKind::changepoint) continue;
+        const double d = std::hypot(n.x - 200.0, n.y - 150.0);
+        if (d < 40) {
+            ++arms;
+            EXPECT_NEAR(d, want, 3.0);
+        }
+    }
+    EXPECT_EQ(arms, 4);
+    // Cluster edges agree with the geometry; every edge has its reverse.
+    const auto& set = sam.behaviours();
+    for (auto e : sam.edges()) {
+        const auto& a = sam.node(sam.source(e));
+        const auto& b = sam.node(sam.target(e));
+        EXPECT_TRUE(sam.find_edge(sam.target(e), sam.source(e)).has_value());
+        if (std::hypot(a.x - b.x, a.y - b.y) > 30 || a.kind != NodeKind::changepoint || b.kind != NodeKind::changepoint)
+            continue;
+        const double t = turn_angle_deg(a.x, a.y, 200.0, 150.0, b.x, b.y);
+        if (std::hypot(a.x - 200.0, a.y - 150.0) > 40) continue;  // the T cluster
+        const std::string beh = set.name(sam.edge(e).behaviour);
+        if (t > 45) EXPECT_EQ(beh, "turn-left");
+        else if (t < -45) EXPECT_EQ(beh, "turn-right");
+        else EXPECT_EQ(beh, "go-forward");
+    }
+}
+
+TEST(FromMask, CornerGetsTwoNodesAndNoiseIsCleaned) {
+    cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(m, cv::Rect(0, 93, 207, 14), cv::Scalar(255), cv::FILLED);  // from the west to (200, 100)
+    cv::rectangle(m, cv::Rect(193, 93, 14, 207), cv::Scalar(255), cv::FILLED);  // then south to the border
+    cv::circle(m, {60, 240}, 3, cv::Scalar(255), cv::FILLED);                  // a speck: dropped
+    cv::circle(m, {100, 100}, 4, cv::Scalar(0), cv::FILLED);                   // a hole: filled
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(m, {}, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(st.corners, 1u);
+    EXPECT_EQ(st.junctions, 0u);
+    EXPECT_EQ(st.exits, 2u);
+    EXPECT_EQ(count_kind(sam, NodeKind::changepoint), 2u);
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 2u);
+    EXPECT_GE(st.dropped_components, 1u);
+    EXPECT_GE(st.filled_holes, 1u);
+    // The corner's two nodes are joined by a turn each way.
+    std::size_t turns = 0;
+    for (auto e : sam.edges()) turns += sam.behaviours().name(sam.edge(e).behaviour) != "go-forward";
+    EXPECT_EQ(turns, 2u);
+}
+
+TEST(FromMask, EmptyMaskIsAnError) {
+    EXPECT_THROW(osm::sam_from_mask(cv::Mat(50, 50, CV_8UC1, cv::Scalar(0))), Error);
+    osm::FromMaskOptions bad;
+    bad.node_k = -1;
+    EXPECT_THROW(osm::sam_from_mask(cross_mask(), bad), std::invalid_argument);
+}
+
+struct SeedScore {
+    eval::TaskCounts counts;
+};
+
+eval::TaskCounts score_seeds(std::uint64_t first, int n, bool print) {
+    eval::TaskCounts total;
+    for (int i = 0; i < n; ++i) {
+        const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+        const auto map = synth::generate_map(synth::MapType::satellite, seed);
+        const Sam pred = osm::sam_from_mask(map.rendering.free_mask);
+        EXPECT_TRUE(validate(pred).valid()) << "seed " << seed << ": " << validate(pred).to_text();
+        const auto ev = eval::evaluate(pred, map.rendering.gt.sam);
+        EXPECT_EQ(ev.radius, 50.0);
+        total += ev.counts;
+        if (print) {
+            const auto& c = ev.counts;
+            std::cout << "seed " << seed << ": A " << c.nodes.precision() << " / " << c.nodes.recall() << "  B "
+                      << c.edges.precision() << " / " << c.edges.recall() << "  C " << c.behaviours.precision() << " / "
+                      << c.behaviours.recall() << "  dest " << c.destinations.precision() << " / "
+                      << c.destinations.recall() << "\n";
+        }
+    }
+    if (print) {
+        const auto& c = total;
+        std::cout << "total: A " << c.nodes.precision() << " / " << c.nodes.recall() << " (" << c.nodes.annotated
+                  << ")  B " << c.edges.precision() << " / " << c.edges.recall() << " (" << c.edges.annotated << ")  C "
+                  << c.behaviours.precision() << " / " << c.behaviours.recall() << "  dest "
+                  << c.destinations.precision() << " / " << c.destinations.recall() << "\n";
+    }
+    return total;
+}
+
+// Generated satellite maps: the SAM from the free-space mask alone against the generator's.
+// Bounds: what the 5 seeds reach (docs/osm.md), minus 0.02-0.03.
+TEST(FromMaskSynth, GeneratedSatelliteMapsFromTheMaskAlone) {
+    const auto c = score_seeds(100000, 5, true);
+    // Measured 2026-12-13: A 0.926 / 0.995, B 0.895 / 0.907, C 0.867 / 0.879.
+    EXPECT_GE(c.nodes.precision(), 0.90);
+    EXPECT_GE(c.nodes.recall(), 0.97);
+    EXPECT_GE(c.edges.precision(), 0.87);
+    EXPECT_GE(c.edges.recall(), 0.88);
+    EXPECT_GE(c.behaviours.precision(), 0.84);
+    EXPECT_GE(c.behaviours.recall(), 0.85);
+}
+
+// The measurement of docs/osm.md on 20 validation seeds (slow; run with
+// --gtest_also_run_disabled_tests).
+TEST(FromMaskSynth, DISABLED_TwentyValidationSeeds) {
+    score_seeds(100000, 20, true);
+}
+
+// Writes image, mask, ground truth and prediction of SAM_FROM_MASK_DUMP_SEED into
+// SAM_FROM_MASK_DUMP_DIR, for looking at with sam-annotate draw --diff.
+TEST(FromMaskSynth, DISABLED_Dump) {
+    const char* dir = std::getenv("SAM_FROM_MASK_DUMP_DIR");
+    const char* seed = std::getenv("SAM_FROM_MASK_DUMP_SEED");
+    if (!dir || !seed) GTEST_SKIP();
+    const auto map = synth::generate_map(synth::MapType::satellite, std::stoull(seed));
+    const fs::path d(dir);
+    cv::imwrite((d / "image.png").string(), map.rendering.image);
+    cv::imwrite((d / "mask.png").string(), map.rendering.free_mask);
+    io::write_graphml(map.rendering.gt.sam, (d / "gt.graphml").string());
+    io::write_graphml(osm::sam_from_mask(map.rendering.free_mask), (d / "pred.graphml").string());
+}
+
+TEST(FromMaskSynth, Deterministic) {
+    const auto map = synth::generate_map(synth::MapType::satellite, 100003);
+    EXPECT_EQ(io::to_graphml(osm::sam_from_mask(map.rendering.free_mask)),
+              io::to_graphml(osm::sam_from_mask(map.rendering.free_mask)));
+}
+
+TEST(FromMaskCli, WritesValidGraphmlAndFailsCleanly) {
+    const fs::path dir = temp_dir();
+    const cv::Mat mask = cross_mask();
+    cv::Mat image;
+    cv::cvtColor(mask, image, cv::COLOR_GRAY2BGR);
+    cv::imwrite((dir / "map.png").string(), image);
+    cv::imwrite((dir / "mask.png").string(), mask);
+    const fs::path out = dir / "out.graphml";
+    auto r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "mask.png") + " -o " + q(out), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Sam sam = io::read_graphml(out.string());
+    EXPECT_EQ(sam.props().image, "map.png");
+    EXPECT_EQ(count_kind(sam, NodeKind::changepoint), 7u);
+    EXPECT_TRUE(validate(sam).valid());
+    // Existing output without --overwrite: exit 1; stdout works.
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "mask.png") + " -o " + q(out), dir);
+    EXPECT_EQ(r.code, 1);
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "mask.png") + " > " + q(dir / "stdout.graphml"),
+            dir);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(io::read_graphml((dir / "stdout.graphml").string()).num_nodes(), sam.num_nodes());
+    // An empty mask: exit 1, message naming the mask, no output file.
+    cv::imwrite((dir / "empty.png").string(), cv::Mat(300, 400, CV_8UC1, cv::Scalar(0)));
+    const fs::path out2 = dir / "none.graphml";
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "empty.png") + " -o " + q(out2), dir);
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("sam-annotate: error: " + (dir / "empty.png").string() + ": "), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out2));
+    // Size mismatch: exit 1; missing file: exit 1; bad option: exit 2.
+    cv::imwrite((dir / "small.png").string(), cv::Mat(30, 40, CV_8UC1, cv::Scalar(255)));
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "small.png") + " -o " + q(out2), dir);
+    EXPECT_EQ(r.code, 1);
+    EXPECT_FALSE(fs::exists(out2));
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "missing.png") + " -o " + q(out2), dir);
+    EXPECT_EQ(r.code, 1);
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "mask.png") + " --road-width wide -o " + q(out2),
+            dir);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_FALSE(fs::exists(out2));
+}
+
+}  // namespace
