@@ -16,3 +16,13 @@ if(SAM_WITH_TORCH AND TARGET sam_edges)
   target_link_libraries(eval_edges PRIVATE sam_edges CLI11::CLI11 jemalloc)
   target_precompile_headers(eval_edges REUSE_FROM bench_edges)
 endif()
+if(SAM_WITH_TORCH AND TARGET sam_train AND TARGET sam_nav)
+  # GLN step time: torch-free nav::Gln beside the LibTorch forward, one thread.
+  add_executable(sam-gln-bench bench_gln.cpp)
+  target_link_libraries(sam-gln-bench PRIVATE sam_train sam_nav)
+endif()
+
+if(TARGET sam_sim)
+  add_executable(sam-sim-bench bench_sim.cpp)
+  target_link_libraries(sam-sim-bench PRIVATE sam_sim sam_synth)
+endif()
