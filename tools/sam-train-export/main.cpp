@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "edge_command.hpp"
+#include "gln_command.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
@@ -186,7 +187,14 @@ int main(int argc, char** argv) {
     TuneCommand tune;
     auto* tune_app = app.add_subcommand("tune", "Re-tune a node model's threshold and cluster radius on maps (weights kept)");
     tune.setup(*tune_app);
+    sam::train_export::GlnCommand gln;
+    auto* gln_app = app.add_subcommand("gln", "Train the GLN of the SAM Localisation System on simulated trajectories");
+    gln.setup(*gln_app);
     return sam::cli::run(app, argc, argv, [&] {
+        if (gln_app->parsed()) {
+            sam::cli::set_log_options(common, "sam-train-export gln");
+            return gln.run();
+        }
         if (tune_app->parsed()) {
             sam::cli::set_log_options(common, "sam-train-export tune");
             return tune.run();

@@ -97,6 +97,15 @@ void gln_normalise(const float* in, float* out, std::size_t n, float max_range);
 // std::invalid_argument when recent is empty or a frame's depth has another column count.
 std::vector<float> stack_frames(const std::vector<Frame>& recent, int frames, int columns);
 
+// One training sample of the GLN (made by the simulator, sam/sim/collect.hpp; trained on by
+// sam/train/gln_trainer.hpp).
+struct GlnSample {
+    std::vector<float> frames;  // T*C, oldest first, metres (0 = dropout)
+    Crop crop;
+    int target = -1;            // index into crop.edges
+    int near = 0;               // 1 when the robot is near the target edge's end
+};
+
 class Gln {
 public:
     // Throws IoError when unreadable, FormatError naming the file and the fault when it is not

@@ -1,0 +1,268 @@
+#include "sam/nav/protocol.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "sam/io/graphml.hpp"
+
+namespace sam::nav {
+
+namespace {
+
+const char magic[4] = {'S', 'A', 'M', 'F'};
+constexpr std::size_t header_size = 4 + 2 + 2 + 3 * 8;
+
+std::array<std::uint32_t, 256> make_table() {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+        std::uint32_t c = i;
+        for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        t[i] = c;
+    }
+    return t;
+}
+
+template <class T>
+void put(std::string& out, T v) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));  // the wire is little-endian, like every host we build for
+    out.append(reinterpret_cast<const char*>(b), sizeof(T));
+}
+template <class T>
+T get(const char* p) {
+    T v;
+    std::memcpy(&v, p, sizeof(T));
+    return v;
+}
+
+std::string fmt(double v) { return io::format_double(v); }
+
+}  // namespace
+
+std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
+    static const auto table = make_table();
+    const auto* p = static_cast<const unsigned char*>(data);
+    crc = ~crc;
+    for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+    return ~crc;
+}
+
+std::string encode_frame_json(const Frame& f) {
+    std::string s = "{\"t\":" + fmt(f.t) + ",\"depth\":[";
+    for (std::size_t i = 0; i < f.depth.size(); ++i) {
+        if (i) s += ',';
+        s += fmt(f.depth[i]);
+    }
+    s += "],\"odom\":[" + fmt(f.odom_distance) + "," + fmt(f.odom_yaw) + "]}\n";
+    return s;
+}
+
+std::string encode_frame_binary(const Frame& f) {
+    std::string s(magic, 4);
+    put<std::uint16_t>(s, binary_frame_version);
+    put<std::uint16_t>(s, static_cast<std::uint16_t>(f.depth.size()));
+    put<double>(s, f.t);
+    put<double>(s, f.odom_distance);
+    put<double>(s, f.odom_yaw);
+    for (float d : f.depth) put<float>(s, d);
+    put<std::uint32_t>(s, crc32(s.data(), s.size()));
+    return s;
+}
+
+FrameDecoder::FrameDecoder(int columns, std::string source) : m_columns(columns), m_source(std::move(source)) {}
+
+void FrameDecoder::warn(const std::string& what) {
+    ++m_rejected;
+    m_warnings.push_back(m_source + ": " + what);
+}
+
+std::vector<std::string> FrameDecoder::take_warnings() { return std::exchange(m_warnings, {}); }
+
+void FrameDecoder::feed(const char* data, std::size_t size) {
+    if (m_pos > 0 && m_pos * 2 > m_buffer.size()) {
+        m_buffer.erase(0, m_pos);
+        m_pos = 0;
+    }
+    m_buffer.append(data, size);
+}
+
+std::optional<Frame> FrameDecoder::parse_line(const std::string& line) {
+    ++m_line;
+    const std::string where = "line " + std::to_string(m_line) + ": ";
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception&) {
+        warn(where + "not a JSON frame (dropped)");
+        return std::nullopt;
+    }
+    if (!j.is_object() || !j.contains("t") || !j["t"].is_number() || !j.contains("depth") || !j["depth"].is_array()) {
+        warn(where + "a frame needs a number \"t\" and an array \"depth\" (dropped)");
+        return std::nullopt;
+    }
+    Frame f;
+    f.t = j["t"].get<double>();
+    if (!std::isfinite(f.t)) {
+        warn(where + "\"t\" is not finite (dropped)");
+        return std::nullopt;
+    }
+    const auto& d = j["depth"];
+    if (static_cast<int>(d.size()) != m_columns) {
+        warn(where + "depth has " + std::to_string(d.size()) + " columns, expected " + std::to_string(m_columns) +
+             " (dropped)");
+        return std::nullopt;
+    }
+    f.depth.reserve(d.size());
+    for (const auto& v : d) {
+        if (!v.is_number()) {
+            warn(where + "depth holds a value that is not a number (dropped)");
+            return std::nullopt;
+        }
+        const double x = v.get<double>();
+        // A reading that is not a finite, non-negative range is a dropout.
+        f.depth.push_back(std::isfinite(x) && x >= 0 ? static_cast<float>(x) : 0.0f);
+    }
+    if (j.contains("odom")) {
+        const auto& o = j["odom"];
+        if (!o.is_array() || o.size() != 2 || !o[0].is_number() || !o[1].is_number() ||
+            !std::isfinite(o[0].get<double>()) || !std::isfinite(o[1].get<double>())) {
+            warn(where + "\"odom\" must be [distance, yaw], two finite numbers (dropped)");
+            return std::nullopt;
+        }
+        f.odom_distance = o[0].get<double>();
+        f.odom_yaw = o[1].get<double>();
+    }
+    ++m_frames;
+    return f;
+}
+
+std::optional<Frame> FrameDecoder::next() {
+    for (;;) {
+        if (m_discarding) {
+            const auto nl = m_buffer.find('\n', m_pos);
+            if (nl == std::string::npos) {
+                m_pos = m_buffer.size();
+                return std::nullopt;
+            }
+            m_pos = nl + 1;
+            m_discarding = false;
+            continue;
+        }
+        while (m_pos < m_buffer.size() && (m_buffer[m_pos] == '\n' || m_buffer[m_pos] == '\r' ||
+                                           m_buffer[m_pos] == ' ' || m_buffer[m_pos] == '\t'))
+            ++m_pos;
+        const std::size_t avail = m_buffer.size() - m_pos;
+        if (avail == 0) return std::nullopt;
+        const char* p = m_buffer.data() + m_pos;
+        if (avail < 4 && std::memcmp(p, magic, avail) == 0) return std::nullopt;  // maybe a binary frame
+        if (std::memcmp(p, magic, 4) == 0) {
+            if (avail < header_size) return std::nullopt;
+            const auto version = get<std::uint16_t>(p + 4);
+            const auto columns = get<std::uint16_t>(p + 6);
+            const std::size_t size = header_size + 4u * columns + 4u;
+            if (version != binary_frame_version || columns == 0 || columns > max_columns) {
+                warn("binary frame with version " + std::to_string(version) + " and " + std::to_string(columns) +
+                     " columns (skipped to the next frame)");
+                m_pos += 4;
+                const auto again = m_buffer.find(std::string(magic, 4), m_pos);
+                const auto nl = m_buffer.find('\n', m_pos);
+                m_pos = std::min(again, nl == std::string::npos ? again : nl + 1);
+                if (m_pos == std::string::npos) m_pos = m_buffer.size();
+                continue;
+            }
+            if (avail < size) return std::nullopt;
+            if (crc32(p, size - 4) != get<std::uint32_t>(p + size - 4)) {
+                warn("binary frame fails its checksum (skipped to the next frame)");
+                m_pos += 4;
+                const auto again = m_buffer.find(std::string(magic, 4), m_pos);
+                m_pos = again == std::string::npos ? m_buffer.size() : again;
+                continue;
+            }
+            Frame f;
+            f.t = get<double>(p + 8);
+            f.odom_distance = get<double>(p + 16);
+            f.odom_yaw = get<double>(p + 24);
+            m_pos += size;
+            if (columns != m_columns) {
+                warn("binary frame has " + std::to_string(columns) + " columns, expected " + std::to_string(m_columns) +
+                     " (dropped)");
+                continue;
+            }
+            if (!std::isfinite(f.t) || !std::isfinite(f.odom_distance) || !std::isfinite(f.odom_yaw)) {
+                warn("binary frame with a time or odometry that is not finite (dropped)");
+                continue;
+            }
+            f.depth.resize(columns);
+            for (std::size_t i = 0; i < columns; ++i) {
+                const float d = get<float>(p + header_size + 4 * i);
+                f.depth[i] = std::isfinite(d) && d >= 0 ? d : 0.0f;
+            }
+            ++m_frames;
+            return f;
+        }
+        const auto nl = m_buffer.find('\n', m_pos);
+        if (nl == std::string::npos) {
+            if (avail > max_json_line) {
+                warn("line " + std::to_string(++m_line) + ": longer than " + std::to_string(max_json_line) +
+                     " bytes (dropped)");
+                m_discarding = true;
+                m_pos = m_buffer.size();
+            }
+            return std::nullopt;
+        }
+        std::string line = m_buffer.substr(m_pos, nl - m_pos);
+        m_pos = nl + 1;
+        if (line.size() > max_json_line) {
+            warn("line " + std::to_string(++m_line) + ": longer than " + std::to_string(max_json_line) + " bytes (dropped)");
+            continue;
+        }
+        if (auto f = parse_line(line)) return f;
+    }
+}
+
+std::optional<Frame> FrameDecoder::finish() {
+    if (auto f = next()) return f;
+    if (m_discarding) {
+        m_discarding = false;
+        m_pos = m_buffer.size();
+        return std::nullopt;
+    }
+    while (m_pos < m_buffer.size() && std::isspace(static_cast<unsigned char>(m_buffer[m_pos]))) ++m_pos;
+    if (m_pos >= m_buffer.size()) return std::nullopt;
+    const std::string rest = m_buffer.substr(m_pos);
+    m_pos = m_buffer.size();
+    if (rest.compare(0, std::min<std::size_t>(4, rest.size()), magic, std::min<std::size_t>(4, rest.size())) == 0) {
+        warn("input ends inside a binary frame (" + std::to_string(rest.size()) + " bytes; truncated, dropped)");
+        return std::nullopt;
+    }
+    return parse_line(rest);
+}
+
+std::string status_json(const Sam& sam, const NavStatus& st) {
+    nlohmann::ordered_json j;
+    j["type"] = "status";
+    j["t"] = st.t;
+    j["command"] = st.command.kind == Command::Kind::stop ? std::string("stop") : sam.behaviours().name(st.command.behaviour);
+    if (st.edge) {
+        j["edge"] = sam.edge(*st.edge).id;
+        j["from"] = sam.node(sam.source(*st.edge)).id;
+        j["to"] = sam.node(sam.target(*st.edge)).id;
+    } else {
+        j["edge"] = nullptr;
+    }
+    // Three decimals: enough for a robot's log, and stable text for tests.
+    j["confidence"] = std::round(st.confidence * 1000) / 1000;
+    j["near"] = std::round(st.near * 1000) / 1000;
+    j["changepoint"] = st.changepoint;
+    j["replanned"] = st.replanned;
+    j["arrived"] = st.arrived;
+    j["lost"] = st.lost;
+    j["plan_index"] = st.plan_index;
+    if (!st.note.empty()) j["note"] = st.note;
+    return j.dump();
+}
+
+}  // namespace sam::nav
