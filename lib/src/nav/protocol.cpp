@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -54,7 +55,7 @@ std::string encode_frame_json(const Frame& f) {
     std::string s = "{\"t\":" + fmt(f.t) + ",\"depth\":[";
     for (std::size_t i = 0; i < f.depth.size(); ++i) {
         if (i) s += ',';
-        s += fmt(f.depth[i]);
+        s += std::isfinite(f.depth[i]) ? fmt(f.depth[i]) : "0";  // NaN/INF are not JSON: a dropout
     }
     s += "],\"odom\":[" + fmt(f.odom_distance) + "," + fmt(f.odom_yaw) + "]}\n";
     return s;
@@ -80,6 +81,14 @@ void FrameDecoder::warn(const std::string& what) {
 }
 
 std::vector<std::string> FrameDecoder::take_warnings() { return std::exchange(m_warnings, {}); }
+
+std::size_t FrameDecoder::find_magic(std::size_t from, std::size_t to) const {
+    const std::string_view text(m_buffer);
+    const std::size_t end = to == std::string::npos ? text.size() : to;
+    if (from >= end) return std::string::npos;
+    const auto at = text.substr(from, end - from).find(std::string_view(magic, 4));
+    return at == std::string_view::npos ? std::string::npos : from + at;
+}
 
 void FrameDecoder::feed(const char* data, std::size_t size) {
     if (m_pos > 0 && m_pos * 2 > m_buffer.size()) {
@@ -143,11 +152,15 @@ std::optional<Frame> FrameDecoder::next() {
     for (;;) {
         if (m_discarding) {
             const auto nl = m_buffer.find('\n', m_pos);
-            if (nl == std::string::npos) {
+            const auto mg = find_magic(m_pos, nl);
+            if (mg != std::string::npos) {
+                m_pos = mg;
+            } else if (nl == std::string::npos) {
                 m_pos = m_buffer.size();
                 return std::nullopt;
+            } else {
+                m_pos = nl + 1;
             }
-            m_pos = nl + 1;
             m_discarding = false;
             continue;
         }
@@ -176,6 +189,15 @@ std::optional<Frame> FrameDecoder::next() {
             if (avail < size) return std::nullopt;
             if (crc32(p, size - 4) != get<std::uint32_t>(p + size - 4)) {
                 warn("binary frame fails its checksum (skipped to the next frame)");
+                // A damaged payload leaves the size right: resume after it when a frame (binary
+                // or JSON) starts there, else at the next binary frame.
+                const std::size_t after = m_pos + size;
+                const bool plausible = after == m_buffer.size() || m_buffer[after] == '{' || m_buffer[after] == '\n' ||
+                                       m_buffer.compare(after, 4, magic, std::min<std::size_t>(4, m_buffer.size() - after)) == 0;
+                if (plausible) {
+                    m_pos = after;
+                    continue;
+                }
                 m_pos += 4;
                 const auto again = m_buffer.find(std::string(magic, 4), m_pos);
                 m_pos = again == std::string::npos ? m_buffer.size() : again;
@@ -204,6 +226,19 @@ std::optional<Frame> FrameDecoder::next() {
             return f;
         }
         const auto nl = m_buffer.find('\n', m_pos);
+        // A binary frame inside a "line" (a damaged magic, a JSON line without its newline):
+        // the line ends there, so that a damaged frame cannot swallow the binary frames after it.
+        if (const auto mg = find_magic(m_pos, nl); mg != std::string::npos) {
+            std::string line = m_buffer.substr(m_pos, mg - m_pos);
+            m_pos = mg;
+            if (line.size() > max_json_line) {
+                warn("line " + std::to_string(++m_line) + ": longer than " + std::to_string(max_json_line) +
+                     " bytes (dropped)");
+                continue;
+            }
+            if (auto f = parse_line(line)) return f;
+            continue;
+        }
         if (nl == std::string::npos) {
             if (avail > max_json_line) {
                 warn("line " + std::to_string(++m_line) + ": longer than " + std::to_string(max_json_line) +

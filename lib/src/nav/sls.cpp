@@ -154,7 +154,7 @@ NavStatus Navigator::step(const Frame& frame) {
         std::string why;
         if (!build_plan(m_pose, goal, &why)) {
             st.command = Command::stop();
-            st.note = "replan failed: " + why;
+            st.note += (st.note.empty() ? "" : "; ") + ("replan failed: " + why);  // keep a gap's note
             return st;
         }
         st.replanned = true;
@@ -179,6 +179,10 @@ NavStatus Navigator::step(const Frame& frame) {
         ++m_index;
         m_fired = true;
         st.changepoint = true;
+        // The next command is issued with this frame: its turn hold counts from here.
+        m_issued_index = m_index;
+        m_issued_yaw = frame.odom_yaw;
+        m_issued_distance = frame.odom_distance;
     }
 
     // Arrival at the final goal.

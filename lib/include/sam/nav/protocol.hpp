@@ -52,6 +52,8 @@ public:
 private:
     std::optional<Frame> parse_line(const std::string& line);
     void warn(const std::string& what);
+    // Position of the next binary frame magic in [from, to) (to = npos: the end), or npos.
+    std::size_t find_magic(std::size_t from, std::size_t to) const;
 
     int m_columns;
     std::string m_source;
