@@ -142,6 +142,29 @@ TEST(FromMask, CornerGetsTwoNodesAndNoiseIsCleaned) {
     EXPECT_EQ(turns, 2u);
 }
 
+// Narrow (7 px) diagonal roads: Zhang-Suen leaves staircases and splits the crossroad's
+// skeleton into two junctions; both are repaired (one junction, 4 arm changepoints at the
+// crossing). The NE-SW road leaves through the image's top-right corner: one exit there.
+TEST(FromMask, NarrowDiagonalCrossroadIsOneJunction) {
+    cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
+    cv::line(m, {0, 0}, {299, 299}, cv::Scalar(255), 7);
+    cv::line(m, {299, 0}, {0, 299}, cv::Scalar(255), 7);
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(m, {}, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(st.junctions, 1u);
+    EXPECT_EQ(st.corners, 0u);
+    EXPECT_EQ(st.exits, 4u);
+    EXPECT_EQ(count_kind(sam, NodeKind::changepoint), 4u);
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 4u);
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (n.kind == NodeKind::changepoint) {
+            EXPECT_LT(std::hypot(n.x - 150.0, n.y - 150.0), 25.0) << n.x << "," << n.y;
+        }
+    }
+}
+
 TEST(FromMask, EmptyMaskIsAnError) {
     EXPECT_THROW(osm::sam_from_mask(cv::Mat(50, 50, CV_8UC1, cv::Scalar(0))), Error);
     osm::FromMaskOptions bad;
@@ -185,13 +208,15 @@ eval::TaskCounts score_seeds(std::uint64_t first, int n, bool print) {
 // Bounds: what the 5 seeds reach (docs/osm.md), minus 0.02-0.03.
 TEST(FromMaskSynth, GeneratedSatelliteMapsFromTheMaskAlone) {
     const auto c = score_seeds(100000, 5, true);
-    // Measured 2026-12-13: A 0.926 / 0.995, B 0.895 / 0.907, C 0.867 / 0.879.
-    EXPECT_GE(c.nodes.precision(), 0.90);
+    // Measured 2026-12-14: A 0.996 / 0.996, B 0.992 / 0.993, C 0.992 / 0.993
+    // (2026-12-13, before staircase thinning and crossroad merging: A 0.926 / 0.995,
+    // B 0.895 / 0.907, C 0.867 / 0.879).
+    EXPECT_GE(c.nodes.precision(), 0.97);
     EXPECT_GE(c.nodes.recall(), 0.97);
-    EXPECT_GE(c.edges.precision(), 0.87);
-    EXPECT_GE(c.edges.recall(), 0.88);
-    EXPECT_GE(c.behaviours.precision(), 0.84);
-    EXPECT_GE(c.behaviours.recall(), 0.85);
+    EXPECT_GE(c.edges.precision(), 0.97);
+    EXPECT_GE(c.edges.recall(), 0.97);
+    EXPECT_GE(c.behaviours.precision(), 0.97);
+    EXPECT_GE(c.behaviours.recall(), 0.97);
 }
 
 // The measurement of docs/osm.md on 20 validation seeds (slow; run with

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -51,6 +52,39 @@ cv::Mat disc(int r) {
     return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
 }
 
+// Zhang-Suen leaves diagonal lines as 4-connected staircases, whose pixels have 3
+// neighbours and so read as a long run of junction pixels. Removes (in one raster pass,
+// sequentially) every skeleton pixel whose neighbours stay 8-connected to each other
+// without it and that has a background 4-neighbour: the skeleton becomes 8-thin with the
+// same topology and ends.
+void thin_staircases(cv::Mat& skel) {
+    const int w = skel.cols, h = skel.rows;
+    auto on = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && skel.at<uchar>(y, x) != 0; };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!on(x, y)) continue;
+            bool v[8];
+            int b = 0;
+            for (int k = 0; k < 8; ++k) b += v[k] = on(x + kDx[k], y + kDy[k]);
+            if (b < 2 || (v[0] && v[2] && v[4] && v[6])) continue;
+            // Flood the neighbour ring: ring positions k, k+1 touch; so do edge positions
+            // (even k) two apart (N and E are diagonal neighbours).
+            int seen = 0, first = -1;
+            for (int k = 0; k < 8; ++k)
+                if (v[k]) { first = k; break; }
+            int stack[8], top = 0, mark = 1 << first;
+            stack[top++] = first;
+            while (top) {
+                const int k = stack[--top];
+                ++seen;
+                const int nb[4] = {(k + 1) % 8, (k + 7) % 8, k % 2 == 0 ? (k + 2) % 8 : -1, k % 2 == 0 ? (k + 6) % 8 : -1};
+                for (int j : nb)
+                    if (j >= 0 && v[j] && !(mark & (1 << j))) mark |= 1 << j, stack[top++] = j;
+            }
+            if (seen == b) skel.at<uchar>(y, x) = 0;
+        }
+}
+
 // Skeleton and distance transform of a binary image, computed on a copy padded by
 // replicating the border so that roads leaving the image run straight to its edge (and the
 // border is no obstacle for the distance transform); both cropped back to the image.
@@ -58,6 +92,7 @@ void skeleton_and_distance(const cv::Mat& bin, int pad, cv::Mat& skel, cv::Mat& 
     cv::Mat padded;
     cv::copyMakeBorder(bin, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
     cv::Mat s = thin_zhang_suen(padded);
+    thin_staircases(s);
     cv::Mat d;
     cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
     const cv::Rect roi(pad, pad, bin.cols, bin.rows);
@@ -203,6 +238,73 @@ GeoPoint trim_end(std::vector<GeoPoint>& line, double len) {
     return b;
 }
 
+// The line of a junction arm: a straight-line fit (principal axis) to the branch pixels
+// between arc length s0 and s1 from the junction end, pointing away from the junction.
+struct ArmLine {
+    cv::Point2d p, d;  // a point on the line, unit direction outward
+    double width = 0;  // road width over the window
+    bool ok = false;
+};
+
+ArmLine arm_line(const std::vector<cv::Point>& path, bool from_front, double s0, double s1, const cv::Mat& dist) {
+    ArmLine a;
+    const std::size_t n = path.size();
+    if (n < 2) return a;
+    auto pt = [&](std::size_t i) { return from_front ? path[i] : path[n - 1 - i]; };
+    std::vector<cv::Point2d> win;
+    std::vector<double> dd;
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i > 0) s += std::hypot(pt(i).x - pt(i - 1).x, pt(i).y - pt(i - 1).y);
+        if (s < s0) continue;
+        if (s > s1) break;
+        win.emplace_back(pt(i).x, pt(i).y);
+        dd.push_back(dist_at(dist, pt(i).x, pt(i).y));
+    }
+    if (win.size() < 3) return a;
+    cv::Point2d m(0, 0);
+    for (const auto& q : win) m += q;
+    m *= 1.0 / static_cast<double>(win.size());
+    double sxx = 0, sxy = 0, syy = 0;
+    for (const auto& q : win) {
+        const cv::Point2d r = q - m;
+        sxx += r.x * r.x;
+        sxy += r.x * r.y;
+        syy += r.y * r.y;
+    }
+    const double th = 0.5 * std::atan2(2 * sxy, sxx - syy);
+    cv::Point2d d(std::cos(th), std::sin(th));
+    if (d.dot(win.back() - win.front()) < 0) d = -d;
+    a.p = m;
+    a.d = d;
+    a.width = width_from_distance(median(dd));
+    a.ok = true;
+    return a;
+}
+
+// Least-squares intersection of lines (minimises the summed squared perpendicular
+// distances); false when they are (nearly) parallel.
+bool intersect_lines(const std::vector<ArmLine>& lines, cv::Point2d& x, double& max_residual) {
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    for (const auto& l : lines) {
+        const double m11 = 1 - l.d.x * l.d.x, m12 = -l.d.x * l.d.y, m22 = 1 - l.d.y * l.d.y;
+        a11 += m11;
+        a12 += m12;
+        a22 += m22;
+        b1 += m11 * l.p.x + m12 * l.p.y;
+        b2 += m12 * l.p.x + m22 * l.p.y;
+    }
+    const double det = a11 * a22 - a12 * a12;
+    if (det < 0.05 * static_cast<double>(lines.size() * lines.size())) return false;
+    x = {(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det};
+    max_residual = 0;
+    for (const auto& l : lines) {
+        const cv::Point2d r = x - l.p;
+        max_residual = std::max(max_residual, std::abs(r.x * l.d.y - r.y * l.d.x));
+    }
+    return true;
+}
+
 }  // namespace
 
 bool FromMaskOptions::is_valid(std::string* error) const {
@@ -221,6 +323,9 @@ bool FromMaskOptions::is_valid(std::string* error) const {
     if (!std::isfinite(min_area_px) || !std::isfinite(min_hole_px) || !std::isfinite(min_branch_px) ||
         !std::isfinite(merge_px))
         return fail("thresholds must be finite");
+    if (!(merge_collinear_k >= 0) || merge_collinear_k > 10 || !(merge_residual_k > 0) || merge_residual_k > 10 ||
+        !(merge_arm_from_k >= 0) || !(merge_arm_to_k > merge_arm_from_k) || merge_arm_to_k > 100)
+        return fail("crossroad merge factors out of range");
     return true;
 }
 
@@ -364,6 +469,40 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
         for (const auto& br : branches)
             if (br.alive) ++deg[static_cast<std::size_t>(cl(br.a))], ++deg[static_cast<std::size_t>(cl(br.b))];
     };
+    // A road leaving through an image corner: the padded skeleton forks into a short spur to
+    // each of the two borders. Keep the longer one (one exit), before the pruning below can
+    // take both and leave a dead end.
+    auto one_exit_per_corner = [&]() {
+        degrees();
+        std::map<int, std::vector<std::size_t>> corner_spurs;
+        for (std::size_t i = 0; i < branches.size(); ++i) {
+            const auto& br = branches[i];
+            if (!br.alive || br.length >= 2.0 * min_branch) continue;
+            const int ca = cl(br.a), cb = cl(br.b);
+            const int da = deg[static_cast<std::size_t>(ca)], db = deg[static_cast<std::size_t>(cb)];
+            if ((da == 1) == (db == 1) || std::max(da, db) < 3) continue;
+            if (at_border(da == 1 ? px[static_cast<std::size_t>(br.a)] : px[static_cast<std::size_t>(br.b)]))
+                corner_spurs[da == 1 ? cb : ca].push_back(i);
+        }
+        auto side = [&](const cv::Point& p) {
+            return (p.x < opt.border_px || p.x > W - 1 - opt.border_px ? 1 : 0) |
+                   (p.y < opt.border_px || p.y > H - 1 - opt.border_px ? 2 : 0);
+        };
+        auto free_end = [&](const Branch& br) {
+            return deg[static_cast<std::size_t>(cl(br.a))] == 1 ? px[static_cast<std::size_t>(br.a)] : px[static_cast<std::size_t>(br.b)];
+        };
+        for (const auto& [c, sp] : corner_spurs) {
+            if (sp.size() != 2) continue;
+            auto& b1 = branches[sp[0]];
+            auto& b2 = branches[sp[1]];
+            const int s1 = side(free_end(b1)), s2 = side(free_end(b2));
+            if ((s1 | s2) != 3 || s1 == 3 || s2 == 3) continue;  // not one x-side and one y-side
+            (b1.length < b2.length ? b1 : b2).alive = false;
+            ++st.pruned_spurs;
+        }
+        degrees();
+    };
+    one_exit_per_corner();
     for (int iter = 0; iter < 50; ++iter) {
         degrees();
         std::vector<std::size_t> cut;
@@ -383,7 +522,99 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
         for (auto i : cut) branches[i].alive = false;
         st.pruned_spurs += cut.size();
     }
-    degrees();
+    one_exit_per_corner();
+
+    // 4b. Crossroads whose skeleton split into two T's (or Y's) joined by a short chain: the
+    // outer arms of the pair all pass through one point, near the chain. They become one
+    // junction centred at the least-squares intersection of the arm lines.
+    std::map<int, cv::Point2d> centre;
+    if (opt.merge_collinear_k > 0) {
+        auto arms_of = [&](int c, std::size_t skip_a, std::size_t skip_b, std::vector<ArmLine>& out, double s0k, double s1k) {
+            for (std::size_t i = 0; i < branches.size(); ++i) {
+                const auto& br = branches[i];
+                if (!br.alive || i == skip_a || i == skip_b) continue;
+                for (int end = 0; end < 2; ++end) {
+                    if (cl(end == 0 ? br.a : br.b) != c) continue;
+                    // The arm's pixels out to s1, through pass-through (degree-2) clusters.
+                    std::vector<cv::Point> path;
+                    std::size_t bi = i;
+                    bool front = end == 0;
+                    double len = 0;
+                    for (int hop = 0; hop < 64; ++hop) {
+                        const auto& b = branches[bi];
+                        if (front) path.insert(path.end(), b.path.begin(), b.path.end());
+                        else path.insert(path.end(), b.path.rbegin(), b.path.rend());
+                        len += b.length;
+                        const int far = cl(front ? b.b : b.a);
+                        if (len >= s1k || far == c || deg[static_cast<std::size_t>(far)] != 2) break;
+                        std::size_t next = branches.size();
+                        for (std::size_t j = 0; j < branches.size() && next == branches.size(); ++j)
+                            if (j != bi && branches[j].alive && (cl(branches[j].a) == far || cl(branches[j].b) == far)) next = j;
+                        if (next == branches.size()) break;
+                        front = cl(branches[next].a) == far;
+                        bi = next;
+                    }
+                    out.push_back(arm_line(path, true, s0k, s1k, dist));
+                }
+            }
+        };
+        std::vector<std::size_t> links;
+        for (std::size_t i = 0; i < branches.size(); ++i) {
+            const auto& br = branches[i];
+            if (!br.alive) continue;
+            const int ca = cl(br.a), cb = cl(br.b);
+            if (ca == cb || deg[static_cast<std::size_t>(ca)] < 3 || deg[static_cast<std::size_t>(cb)] < 3) continue;
+            if (br.length < opt.merge_collinear_k * 2.0 * width) links.push_back(i);
+        }
+        std::stable_sort(links.begin(), links.end(),
+                         [&](std::size_t a, std::size_t b) { return branches[a].length < branches[b].length; });
+        std::vector<char> merged(px.size(), 0);
+        for (std::size_t li : links) {
+            auto& link = branches[li];
+            const int ca = cl(link.a), cb = cl(link.b);
+            if (merged[static_cast<std::size_t>(ca)] || merged[static_cast<std::size_t>(cb)]) continue;
+            std::vector<ArmLine> arms;
+            arms_of(ca, li, li, arms, opt.merge_arm_from_k * width, opt.merge_arm_to_k * width);
+            arms_of(cb, li, li, arms, opt.merge_arm_from_k * width, opt.merge_arm_to_k * width);
+            if (arms.size() < 4 || arms.size() > 6) continue;
+            bool ok = true;
+            double lw = width;
+            for (const auto& a : arms) ok = ok && a.ok, lw = std::max(lw, a.ok ? a.width : 0.0);
+            if (!ok || link.length > opt.merge_collinear_k * lw) continue;
+            // No two arms leave in (nearly) the same direction.
+            for (std::size_t i = 0; i < arms.size() && ok; ++i)
+                for (std::size_t j = i + 1; j < arms.size() && ok; ++j) ok = arms[i].d.dot(arms[j].d) < std::cos(30.0 * CV_PI / 180.0);
+            cv::Point2d x;
+            double res = 0;
+            if (!ok || !intersect_lines(arms, x, res) || res > opt.merge_residual_k * lw) continue;
+            const cv::Point2d mid(0.5 * (px[static_cast<std::size_t>(link.a)].x + px[static_cast<std::size_t>(link.b)].x),
+                                  0.5 * (px[static_cast<std::size_t>(link.a)].y + px[static_cast<std::size_t>(link.b)].y));
+            if (std::hypot(x.x - mid.x, x.y - mid.y) > 0.5 * link.length + 0.5 * lw) continue;
+            link.alive = false;
+            uf.unite(ca, cb);
+            const int c = cl(ca);
+            merged[static_cast<std::size_t>(c)] = 1;
+            centre[c] = x;
+            ++st.merged_crossroads;
+        }
+        degrees();
+    }
+
+    // An end is an exit when it lies at the border, or when road runs straight from it to the
+    // nearest border within half a road width (a skeleton end that retreated from an image
+    // corner, where the padding cannot continue the road).
+    auto reaches_border = [&](const cv::Point& p) {
+        if (at_border(p)) return true;
+        const int d[4] = {p.x, W - 1 - p.x, p.y, H - 1 - p.y};
+        const int k = static_cast<int>(std::min_element(d, d + 4) - d);
+        if (d[k] > 0.5 * width + opt.border_px) return false;
+        for (int t = 0; t <= d[k]; ++t) {
+            const int x = k == 0 ? p.x - t : k == 1 ? p.x + t : p.x;
+            const int y = k == 2 ? p.y - t : k == 3 ? p.y + t : p.y;
+            if (!bin.at<uchar>(y, x)) return false;
+        }
+        return true;
+    };
 
     // 5. Road network: a node per cluster with roads, a road per branch (centre to centre).
     RoadNetwork net;
@@ -398,11 +629,14 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     for (std::size_t p = 0; p < px.size(); ++p) {
         if (cl(static_cast<int>(p)) != static_cast<int>(p) || deg[p] == 0) continue;
         RoadNode n;
-        n.pos = pixel_point(sx[p] / sn[p], sy[p] / sn[p]);
+        if (const auto it = centre.find(static_cast<int>(p)); it != centre.end())
+            n.pos = pixel_point(it->second.x, it->second.y);
+        else
+            n.pos = pixel_point(sx[p] / sn[p], sy[p] / sn[p]);
         if (deg[p] >= 2)
             n.kind = RoadNodeKind::junction;
         else
-            n.kind = at_border(cv::Point(static_cast<int>(std::lround(n.pos.px)), static_cast<int>(std::lround(n.pos.py))))
+            n.kind = reaches_border(cv::Point(static_cast<int>(std::lround(n.pos.px)), static_cast<int>(std::lround(n.pos.py))))
                          ? RoadNodeKind::boundary
                          : RoadNodeKind::dead_end;
         node_of[p] = static_cast<int>(net.nodes.size());

@@ -1,7 +1,8 @@
 // Ground-truth SAM from a binary road mask (aerial road segmentation, or sam-synth --masks):
-// clean the mask, skeletonise it (Zhang-Suen), turn the skeleton into a road network
-// (junction clusters, ends, exits at the image border, pruned spurs, per-road widths from the
-// distance transform) and place the SAM exactly as the OSM ground truth does (build_sam:
+// clean the mask, skeletonise it (Zhang-Suen, staircases thinned to 8-connected lines), turn
+// the skeleton into a road network (junction clusters, crossroads split by the skeleton merged
+// again, ends, exits at the image border, pruned spurs, per-road widths from the distance
+// transform) and place the SAM exactly as the OSM ground truth does (build_sam:
 // arm changepoints, cluster edges by turn angle, go-forward road edges, destinations at
 // dead ends and exits, heading slots by the documented rule). docs/osm.md, "From a mask".
 #pragma once
@@ -34,8 +35,17 @@ struct FromMaskOptions {
     // Skeleton junction pixels joined by a chain shorter than this are one junction (the
     // little triangles thinning leaves). Larger values also merge the two T's a crossroad
     // skeleton sometimes splits into, but measured on the generated maps they cost more than
-    // they gain (docs/osm.md). < 0 = auto: the road width.
+    // they gain (docs/osm.md): merge_collinear_k below merges those pairs selectively.
+    // < 0 = auto: the road width.
     double merge_px = 2.0;
+    // Two junctions joined by a chain shorter than merge_collinear_k x the road width whose
+    // outer arms all pass within merge_residual_k x the width of one point (lines fitted to
+    // the arm pixels merge_arm_from_k .. merge_arm_to_k widths out) are one crossroad that
+    // the skeleton split, centred at that point. 0 = never.
+    double merge_collinear_k = 1.5;
+    double merge_residual_k = 0.5;
+    double merge_arm_from_k = 1.0;
+    double merge_arm_to_k = 4.0;
     double corner_angle_deg = 45.0;  // bends at least this sharp become two-node corners; 0 = none
     // The bend is measured between chords this long on each side of a skeleton vertex
     // (longer than the skeleton's pixel jitter); < 0 = auto: corner_window_k x road width.
@@ -55,6 +65,7 @@ struct FromMaskStats {
     double road_width_px = 0.0;  // the width used (given or estimated)
     std::size_t road_pixels = 0, skeleton_pixels = 0;
     std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
+    std::size_t merged_crossroads = 0;  // junction pairs merged into one crossroad (merge_collinear_k)
     std::size_t junctions = 0, corners = 0, dead_ends = 0, exits = 0;
     SamBuildStats build;
 };
