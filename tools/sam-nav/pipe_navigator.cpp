@@ -107,6 +107,8 @@ nav::Command PipeNavigator::exchange(const nav::Frame& frame) {
         if (j.is_discarded() || !j.is_object() || j.value("type", "") != "status" || !j.contains("t") ||
             j["t"].get<double>() != frame.t)
             continue;
+        // SAM_NAV_PIPE_LOG=1 echoes the runtime's status lines to stderr (debugging episodes).
+        if (std::getenv("SAM_NAV_PIPE_LOG")) std::fputs(line, stderr);
         std::free(line);
         const std::string c = j.value("command", "stop");
         if (c == "stop") return nav::Command::stop();

@@ -35,6 +35,7 @@ struct SimArgs {
     bool json = false;
     bool pipe = false;
     double near_threshold = 0.5;
+    double lost_confidence = nav::NavigatorOptions{}.lost_confidence;
 };
 
 std::string model_for(const SimArgs& a) {
@@ -63,6 +64,7 @@ int run_sim(const SimArgs& a, const std::string& self) {
     }
     nav::NavigatorOptions no;
     no.near_threshold = a.near_threshold;
+    no.lost_confidence = a.lost_confidence;
     const sim::EpisodeOptions eo;
 
     sim::NavSummary summary;
@@ -195,6 +197,10 @@ Body setup_sim(CLI::App& app) {
         ->capture_default_str();
     app.add_option("--model", a->model, "GLN model file (default: the bundled one of --localiser)");
     app.add_option("--near-threshold", a->near_threshold, "Changepoint detector threshold")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    app.add_option("--lost-confidence", a->lost_confidence,
+                   "Edge-pose probability below which (for a while) the navigator stops as lost; 0 = never")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
     app.add_option("--pictures", a->pictures, "Write a picture of every episode (route, true path, failures) here");

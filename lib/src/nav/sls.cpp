@@ -23,6 +23,9 @@ Navigator::Navigator(const Sam& sam, EdgeScorer& scorer, NavigatorOptions option
     if (!(m_options.edge_smoothing > 0 && m_options.edge_smoothing <= 1) ||
         !(m_options.near_smoothing > 0 && m_options.near_smoothing <= 1))
         throw std::invalid_argument("navigator smoothing weights must lie in (0, 1]");
+    if (!(m_options.stay_probability >= 0 && m_options.stay_probability <= 1) ||
+        !(m_options.transition_floor >= 0 && m_options.transition_floor <= 1))
+        throw std::invalid_argument("navigator stay probability and transition floor must lie in [0, 1]");
 }
 
 bool Navigator::build_plan(EdgeId from, std::size_t first_goal, std::string* why) {
@@ -49,6 +52,7 @@ bool Navigator::build_plan(EdgeId from, std::size_t first_goal, std::string* why
     m_index = 0;
     m_fired = false;
     m_halt_from.reset();
+    m_stall.clear();
     return true;
 }
 
@@ -59,12 +63,13 @@ void Navigator::start(EdgeId start, std::vector<NodeId> goals) {
     if (!build_plan(start, 0, &why)) throw Error(why);
     m_pose = start;
     m_belief.clear();
-    m_belief[key(start)] = 1.0;
+    m_belief[key(start)] = {start, 1.0};
     m_near = 0.0;
     m_recent.clear();
     m_doubtful = 0;
     m_finished = false;
     m_issued_index = static_cast<std::size_t>(-1);
+    m_px_passed = 0.0;
     m_last_t = -1e300;
 }
 
@@ -101,26 +106,42 @@ NavStatus Navigator::step(const Frame& frame) {
     const double top = *std::max_element(scores.edge_logits.begin(), scores.edge_logits.end());
     double sum = 0;
     for (std::size_t i = 0; i < n; ++i) sum += (p[i] = std::exp(static_cast<double>(scores.edge_logits[i]) - top));
-    const double a = m_options.edge_smoothing;
-    std::map<const void*, double> belief;
+    // A Bayes filter over edge poses: the robot stays on its edge or moves on to one that may
+    // follow it (a small floor lets a wrong belief recover), then the GLN's probabilities weigh
+    // the prediction. It keeps the pose from jumping along the route on one confusing frame.
+    std::map<const void*, double> prior;
+    for (std::size_t i = 0; i < n; ++i) prior[key(crop.edges[i])] = m_options.transition_floor / static_cast<double>(n);
+    for (const auto& [k, entry] : m_belief) {
+        const auto& [e, mass] = entry;
+        if (auto it = prior.find(k); it != prior.end()) it->second += m_options.stay_probability * mass;
+        std::vector<EdgeId> next;
+        for (auto out : boost::make_iterator_range(boost::out_edges(m_sam.target(e), m_sam.graph())))
+            if (can_follow(m_sam, e, out)) next.push_back(out);
+        for (auto out : next)
+            if (auto it = prior.find(key(out)); it != prior.end())
+                it->second += (1 - m_options.stay_probability) * mass / static_cast<double>(next.size());
+    }
+    const double w = m_options.edge_smoothing;
+    std::map<const void*, std::pair<EdgeId, double>> belief;
     double total = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        auto it = m_belief.find(key(crop.edges[i]));
-        const double prev = it == m_belief.end() ? 0.0 : it->second;
-        total += (belief[key(crop.edges[i])] = (1 - a) * prev + a * p[i] / sum);
+        const double b = prior[key(crop.edges[i])] * std::pow(p[i] / sum, w);
+        belief[key(crop.edges[i])] = {crop.edges[i], b};
+        total += b;
     }
     std::size_t best = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        belief[key(crop.edges[i])] /= total;
-        if (belief[key(crop.edges[i])] > belief[key(crop.edges[best])]) best = i;
+        auto& b = belief[key(crop.edges[i])].second;
+        b = total > 0 ? b / total : 1.0 / static_cast<double>(n);
+        if (b > belief[key(crop.edges[best])].second) best = i;
     }
     m_belief = std::move(belief);
-    const double current = m_belief.count(key(m_pose)) ? m_belief[key(m_pose)] : 0.0;
+    const double current = m_belief.count(key(m_pose)) ? m_belief[key(m_pose)].second : 0.0;
     const EdgeId previous_pose = m_pose;
-    if (!(crop.edges[best] == m_pose) && m_belief[key(crop.edges[best])] > current + m_options.switch_margin)
+    if (!(crop.edges[best] == m_pose) && m_belief[key(crop.edges[best])].second > current + m_options.switch_margin)
         m_pose = crop.edges[best];
     st.edge = m_pose;
-    st.confidence = m_belief[key(m_pose)];
+    st.confidence = m_belief[key(m_pose)].second;
 
     // Changepoint detector: smoothed proximity of the edge pose's end.
     const int pose_index = crop.index_of(m_pose);
@@ -160,6 +181,7 @@ NavStatus Navigator::step(const Frame& frame) {
         st.replanned = true;
         m_near = pn;
     } else if (j > m_index) {
+        for (std::size_t i = m_index; i < j; ++i) m_px_passed += edge_length(m_sam, m_plan[i]);
         m_index = j;  // the pose moved on along the plan (GLN-Heu's switch; a late one for SLS)
         m_fired = false;
     }
@@ -176,6 +198,7 @@ NavStatus Navigator::step(const Frame& frame) {
                       frame.odom_distance - m_issued_distance < m_options.turn_hold_distance;
     if (m_options.switching == Switching::proximity && m_scorer.has_proximity() && m_index < last && !held &&
         m_pose == m_plan[m_index] && m_near >= m_options.near_threshold) {
+        m_px_passed += edge_length(m_sam, m_plan[m_index]);
         ++m_index;
         m_fired = true;
         st.changepoint = true;
@@ -189,8 +212,24 @@ NavStatus Navigator::step(const Frame& frame) {
     const NodeId goal = m_sam.target(m_plan[last]);
     if (m_index == last) {
         if (m_sam.node(goal).kind == NodeKind::destination) {
-            if (!m_halt_from) m_halt_from = frame.odom_distance;
-            if (frame.odom_distance - *m_halt_from >= m_options.destination_halt) m_finished = true;
+            if (!m_halt_from) {
+                m_halt_from = frame.odom_distance;
+                // How far along the last edge to halt: its pixel length at the map's scale as the
+                // drive so far measured it (odometry per pixel of edges passed); the preset
+                // distance while nothing has been passed yet. A room's destination edge is short,
+                // a dead end's corridor edge long.
+                m_halt_after = m_options.destination_halt;
+                if (m_px_passed > 0 && frame.odom_distance > 0)
+                    m_halt_after = std::clamp(0.9 * edge_length(m_sam, m_plan[last]) * frame.odom_distance / m_px_passed,
+                                              0.5 * m_options.destination_halt, 50.0);
+            }
+            m_stall.push_back(frame.odom_distance);
+            if (m_stall.size() > 10) m_stall.pop_front();
+            const double driven = frame.odom_distance - *m_halt_from;
+            // Stalled (the controller stopped before a wall) after some way along the edge: there.
+            const bool stalled = m_stall.size() == 10 && m_stall.back() - m_stall.front() < 0.05 &&
+                                 driven >= 0.5 * m_options.destination_halt;
+            if (driven >= m_halt_after || stalled) m_finished = true;
         } else if (m_options.switching == Switching::proximity && m_scorer.has_proximity()) {
             if (m_pose == m_plan[last] && m_near >= m_options.near_threshold) m_finished = true;
         }

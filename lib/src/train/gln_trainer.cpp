@@ -62,7 +62,7 @@ struct LossParts {
 // Per-graph softmax cross-entropy over its edges (segment max + logsumexp) plus lambda x BCE of
 // the target edge's proximity logit; accuracies from the same logits.
 LossParts loss_of(const GlnNetImpl::Output& out, const GlnNetImpl::Batch& b, const std::vector<const GlnSample*>& samples,
-                  bool proximity, double lambda) {
+                  bool proximity, double lambda, double pos_weight) {
     const int B = b.graphs;
     std::vector<int64_t> target(static_cast<std::size_t>(B));
     std::vector<float> near(static_cast<std::size_t>(B));
@@ -95,7 +95,11 @@ LossParts loss_of(const GlnNetImpl::Output& out, const GlnNetImpl::Batch& b, con
     p.loss = ce;
     if (proximity && out.near_logits.defined()) {
         auto nl = out.near_logits.index_select(0, tidx);
-        auto bce = torch::binary_cross_entropy_with_logits(nl, torch::tensor(near));
+        // Near samples are rare (a few metres of every edge): weight them up so that "never
+        // near" is not the cheapest answer.
+        auto bce = torch::nn::functional::binary_cross_entropy_with_logits(
+            nl, torch::tensor(near),
+            torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(torch::tensor({static_cast<float>(pos_weight)})));
         p.near = bce.item<double>();
         p.loss = p.loss + lambda * bce;
         const auto n = nl.detach().contiguous();
@@ -294,6 +298,12 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
     std::vector<int> order(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
 
+    double pos_weight = o.near_pos_weight;
+    if (pos_weight <= 0) {
+        std::size_t pos = 0;
+        for (const auto& t : train) pos += static_cast<std::size_t>(t.near);
+        pos_weight = pos == 0 ? 1.0 : std::clamp(static_cast<double>(train.size() - pos) / static_cast<double>(pos), 1.0, 20.0);
+    }
     GlnTrainReport report;
     std::vector<GlnSample> noisy;  // augmented copies of one batch
     for (int epoch = 1; epoch <= o.epochs; ++epoch) {
@@ -326,7 +336,7 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
             set_lr(opt, lr);
             st.lr = lr;
             const auto bt = net->make_batch(batch);
-            auto parts = loss_of(net->forward(bt), bt, batch, o.proximity, o.lambda);
+            auto parts = loss_of(net->forward(bt), bt, batch, o.proximity, o.lambda, pos_weight);
             opt.zero_grad();
             parts.loss.backward();
             opt.step();
@@ -351,7 +361,7 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
                 std::vector<const GlnSample*> batch;
                 for (std::size_t i = b0; i < std::min(val.size(), b0 + static_cast<std::size_t>(o.batch)); ++i) batch.push_back(&val[i]);
                 const auto bt = net->make_batch(batch);
-                auto parts = loss_of(net->forward(bt), bt, batch, o.proximity, o.lambda);
+                auto parts = loss_of(net->forward(bt), bt, batch, o.proximity, o.lambda, pos_weight);
                 vl += parts.loss.item<double>() * parts.graphs;
                 vok += parts.edge_correct;
                 vnear += parts.near_correct;
@@ -400,6 +410,7 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
                         {"loss", o.proximity ? "softmax cross-entropy over crop edges + lambda * BCE(target edge near)"
                                              : "softmax cross-entropy over crop edges"},
                         {"lambda", o.proximity ? nlohmann::json(o.lambda) : nlohmann::json(nullptr)},
+                        {"near_pos_weight", o.proximity ? nlohmann::json(pos_weight) : nlohmann::json(nullptr)},
                         {"behaviour_noise_p", o.behaviour_noise_p},
                         {"time_limit_s", o.time_limit_s},
                         {"time_limited", report.time_limited}};

@@ -57,13 +57,22 @@ struct NavigatorOptions {
     Switching switching = Switching::proximity;
     CropOptions crop;
     PlanOptions plan;
-    double edge_smoothing = 0.6;      // weight of the new frame's edge probabilities (1 = none)
+    // Edge-pose predictor: a Bayes filter. Per frame the robot stays on its edge with this
+    // probability or moves on to an edge that may follow it; transition_floor (spread over the
+    // crop) lets a wrong estimate recover; the GLN's probabilities enter to the power
+    // edge_smoothing (1 = full weight; smaller trusts one frame less).
+    double stay_probability = 0.9;
+    double transition_floor = 0.05;
+    double edge_smoothing = 1.0;
     double near_smoothing = 0.6;      // weight of the new frame's proximity probability
     double near_threshold = 0.5;      // smoothed proximity that fires the changepoint detector
     double switch_margin = 0.1;       // a new edge pose must beat the current one by this much
     double lost_confidence = 0.15;    // below this smoothed probability the pose is doubtful...
     int lost_frames = 15;             // ...and after this many doubtful frames in a row, stop
-    double destination_halt = 2.0;    // metres driven after the last edge's command, then halt
+    // Halting at a destination: after the last edge's pixel length at the scale measured so far
+    // (odometry per pixel of the edges passed), or this preset before any edge was passed, or
+    // when the robot has stalled (stopped before a wall) for 2 s after half the preset.
+    double destination_halt = 2.0;
     double frame_timeout = 1.0;       // s: a larger gap between frames stops the robot
     // A turn command is held until the robot has turned this far (odometry yaw) or driven this
     // far since it was issued: inside a junction the next changepoint is often nearer than the
@@ -115,12 +124,15 @@ private:
     std::vector<std::size_t> m_goal_at;   // per plan edge: index of the goal its leg leads to
     std::size_t m_index = 0;              // plan edge whose behaviour is commanded
     EdgeId m_pose{};                      // edge pose (belief)
-    std::map<const void*, double> m_belief;  // smoothed edge probabilities, by edge
+    std::map<const void*, std::pair<EdgeId, double>> m_belief;  // filtered edge probabilities, by edge
     double m_near = 0.0;
     bool m_fired = false;                 // the detector fired for plan edge m_index - 1
     std::deque<Frame> m_recent;
     int m_doubtful = 0;
     std::optional<double> m_halt_from;    // odometry when the last edge's command was issued
+    double m_halt_after = 0.0;            // metres to drive on the last edge
+    double m_px_passed = 0.0;             // pixel length of the plan edges passed (map scale)
+    std::deque<double> m_stall;           // recent odometry on the last edge
     std::size_t m_issued_index = static_cast<std::size_t>(-1);  // plan index of the last command issued
     double m_issued_yaw = 0.0, m_issued_distance = 0.0;        // odometry when it was issued
     bool m_finished = false;

@@ -17,12 +17,8 @@
 
 namespace sam::train {
 
-struct GlnSample {
-    std::vector<float> frames;  // T*C, oldest first, metres (0 = dropout)
-    nav::Crop crop;
-    int target = -1;            // index into crop.edges
-    int near = 0;               // 1 when the robot is near the target edge's end
-};
+// Training samples are made without LibTorch (by the simulator): the struct lives in nav.
+using GlnSample = nav::GlnSample;
 
 struct GlnTrainOptions {
     int frames = 10, columns = 192;
@@ -30,6 +26,7 @@ struct GlnTrainOptions {
     int feature = 64, hidden = 64, blocks = 2, behaviours = 3;
     bool proximity = true;          // false: GLN-Heu (no proximity head, no proximity loss)
     double lambda = 1.0;            // weight of the proximity loss
+    double near_pos_weight = 0.0;   // BCE weight of near samples; 0 = negatives / positives, in [1, 20]
     double behaviour_noise_p = 0.0; // SLS-Aug: per sample, one random edge gets another behaviour
     int epochs = 20;
     int batch = 64;
