@@ -9,7 +9,7 @@
 #
 # Sets (fixed): sketch-ref (reference COM2_L3, ICUBE_L3), sketch-synth (sam-synth sketch seeds
 # 200000-200004), floorplan-synth (floor-plan seeds 200000-200004), satellite-ref (reference
-# TuasSouth3). A set is skipped, saying why, when its reference maps, its type's models or its
+# TuasSouth3), and nav-easy (sam-nav sim: 8 easy routes, annotated SAMs, the SLS-Aug GLN). A set is skipped, saying why, when its reference maps, its type's models or its
 # thresholds are missing. Per map two sam-read runs: the whole read (scored end-to-end: tasks A,
 # e2e-B, e2e-C) and edges on the annotated nodes (the paper's protocol: tasks B, C).
 # Summary on stderr. Exit 0 all gates passed, 1 a tool failed, 2 usage, 3 a threshold was missed.
@@ -206,6 +206,46 @@ for f in json.load(open(sys.argv[3]))["thresholds"]["failures"]:
     done
 done
 
+# Navigation (sam-nav sim): a few easy routes on test-seed worlds, annotated SAMs, the bundled
+# SLS-Aug GLN closing the loop. Line "nav-easy sim MIN_SR_NAV MIN_PC_NAV" in the thresholds.
+sets_total=5
+if [ ! -f "$MODELS/gln_sls_aug.gln" ]; then
+    log "SKIP nav-easy: no GLN model $MODELS/gln_sls_aug.gln"
+    summary+=("nav-easy: skipped (no GLN model)")
+elif [ -z "$SUGGEST" ] && ! grep -Eq "^[[:space:]]*nav-easy[[:space:]]" "$THRESHOLDS"; then
+    log "SKIP nav-easy: no thresholds in $THRESHOLDS (measure them with --suggest)"
+    summary+=("nav-easy: skipped (no thresholds)")
+elif ! SAM_NAV=$(sam_tool sam-nav); then
+    status=1
+    summary+=("nav-easy: FAILED (no sam-nav)")
+elif ! "$SAM_NAV" -q sim --seed 200000 --episodes 8 --difficulty easy --sam annotated --localiser sls-aug \
+        --model "$MODELS/gln_sls_aug.gln" --json > "$OUT/nav-easy.json" < /dev/null; then
+    log "FAIL nav-easy: sam-nav sim failed"
+    status=1
+    summary+=("nav-easy: FAILED (sam-nav sim error)")
+else
+    gated=$((gated + 1))
+    read -r sr pc n < <(/usr/bin/python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+print("%.3f %.3f %d" % (j["sr_nav"], j["pc_nav"], j["episodes"]))' "$OUT/nav-easy.json")
+    summary+=("$(printf '%-16s %-6s SR-Nav %s  PC-Nav %s  (%s episodes)' nav-easy sim "$sr" "$pc" "$n")")
+    if [ -n "$SUGGEST" ]; then
+        printf '%s %s %s %s\n' nav-easy sim "$sr" "$pc" >> "$OUT/measured.txt"
+    else
+        read -r min_sr min_pc < <(awk '$1 == "nav-easy" && $2 == "sim" { print $3, $4 }' "$THRESHOLDS")
+        for pair in "SR-Nav $sr ${min_sr:--}" "PC-Nav $pc ${min_pc:--}"; do
+            read -r what got want <<<"$pair"
+            if [ "$want" != - ] && awk -v g="$got" -v w="$want" 'BEGIN { exit !(g < w) }'; then
+                m="MISS nav-easy (sam-nav sim, annotated SAM, sls-aug): $what $got < $want"
+                log "$m"
+                misses+=("$m")
+                if [ "$status" = 0 ]; then status=3; fi
+            fi
+        done
+    fi
+fi
+
 {
     echo "regression: summary ($(($(date +%s) - t_start)) s; models $MODELS; thresholds $THRESHOLDS)"
     for line in "${summary[@]}"; do echo "  $line"; done
@@ -221,7 +261,7 @@ if [ -n "$SUGGEST" ]; then
     exit "$status"
 fi
 case $status in
-0) log "PASSED ($gated of 4 sets gated$([ "$gated" -lt 4 ] && echo ", $((4 - gated)) skipped"))" ;;
+0) log "PASSED ($gated of $sets_total sets gated$([ "$gated" -lt "$sets_total" ] && echo ", $((sets_total - gated)) skipped"))" ;;
 3) log "FAILED: ${#misses[@]} threshold(s) missed" ;;
 *) log "FAILED: a tool failed" ;;
 esac

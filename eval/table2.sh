@@ -37,11 +37,18 @@ export OMP_WAIT_POLICY=PASSIVE
 mkdir -p "$OUT"/maps "$OUT"/pred "$OUT"/json "$OUT"/pictures
 start=$(date +%s)
 
-# 1. The worlds' floor-plan and sketch renderings with their annotations.
+# 1. The worlds' floor-plan and sketch renderings with their annotations, one folder per seed
+# (a seed the generator fails on is skipped, and sam-nav sim skips it too).
 for type in floorplan sketch; do
-    if [ ! -f "$OUT/maps/$type/manifest.csv" ]; then
-        "$SAM_SYNTH" --type "$type" --seed "$FIRST" --count "$WORLDS" --out "$OUT/maps/$type" --overwrite >/dev/null
-    fi
+    for ((i = 0; i < WORLDS; i++)); do
+        seed=$((FIRST + i))
+        dir="$OUT/maps/$type/$seed"
+        [ -f "$dir/manifest.csv" ] && continue
+        if ! "$SAM_SYNTH" -q --type "$type" --seed "$seed" --out "$dir" --overwrite >/dev/null; then
+            log "sam-synth failed on $type seed $seed: skipped"
+            rm -rf "$dir"
+        fi
+    done
 done
 log "renderings of $WORLDS worlds from seed $FIRST ready ($(($(date +%s) - start)) s)"
 
@@ -57,13 +64,13 @@ read_one() {
 export -f read_one
 export SAM_READ OUT THREADS
 for type in floorplan sketch; do
-    ls "$OUT/maps/$type"/"$type"_*.png | xargs -P "$JOBS" -I{} bash -c "read_one $type {}"
+    ls "$OUT/maps/$type"/*/"$type"_*.png | xargs -P "$JOBS" -I{} bash -c "read_one $type {}"
 done
 log "predicted SAMs ready ($(($(date +%s) - start)) s)"
 # Their map-reading quality, end to end, for the report.
 for type in floorplan sketch; do
     args=()
-    for png in "$OUT/maps/$type"/"$type"_*.png; do
+    for png in "$OUT/maps/$type"/*/"$type"_*.png; do
         stem=$(basename "$png" .png)
         args+=("$OUT/pred/$stem.graphml" "${png%.png}.graphml")
     done
@@ -72,7 +79,6 @@ done
 
 # 3. Episodes: one sam-nav sim run per row and difficulty, JOBS at a time.
 rows=(
-    "annotated gln-heu"
     "annotated sls"
     "annotated sls-aug"
     "floorplan sls"
@@ -80,6 +86,7 @@ rows=(
     "sketch sls"
     "sketch sls-aug"
     "annotated oracle"
+    "annotated gln-heu"
 )
 jobs_file="$OUT/json/jobs.txt"
 : > "$jobs_file"

@@ -72,7 +72,14 @@ int run_sim(const SimArgs& a, const std::string& self) {
     const int max_worlds = 4 * a.episodes + 10;
     std::uint64_t seed = a.seed;
     for (int w = 0; w < max_worlds && summary.episodes < a.episodes; ++w, ++seed) {
-        const auto wc = sim::make_world_case(seed);
+        sim::WorldCase wc;
+        try {
+            wc = sim::make_world_case(seed);
+        } catch (const Error& e) {
+            // A generator bug on one seed (issue: some seeds fail) must not stop the evaluation.
+            cli::log(0, "world " + std::to_string(seed) + " skipped: " + e.what());
+            continue;
+        }
         const auto routes = sim::table_routes(wc, difficulty, a.routes_per_world, seed);
         if (routes.empty()) continue;
         Sam nav_sam;
