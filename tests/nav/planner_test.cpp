@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "junction.hpp"
+
 #include "sam/error.hpp"
 #include "sam/io/reference_json.hpp"
 #include "sam/nav/crop.hpp"
@@ -17,47 +19,11 @@ using sam::NodeKind;
 using sam::Sam;
 namespace nav = sam::nav;
 
-constexpr int L = 0, F = 1, R = 2;
+using sam::test::L;
+using sam::test::F;
+using sam::test::R;
 
-// A T junction seen from above (image y down):
-//
-//           d_n (north dead end, destination)
-//            |
-//   w ----- c ----- e        arm nodes w (west), e (east), s (south), n (north) around c
-//            |
-//           d_s (south room, destination)
-//
-// Slot 0 heads east or south, slot 1 west or north (the synth rule).
-struct Junction {
-    Sam sam;
-    std::map<std::string, sam::NodeId> n;
-    void node(const std::string& id, NodeKind k, double x, double y) { n[id] = sam.add_node(k, x, y, id); }
-    void edge(const std::string& a, const std::string& b, int beh, int slot) { sam.add_edge(n[a], n[b], beh, slot); }
-    Junction() {
-        node("W", NodeKind::destination, 0, 100);
-        node("w", NodeKind::changepoint, 80, 100);
-        node("e", NodeKind::changepoint, 120, 100);
-        node("E", NodeKind::destination, 200, 100);
-        node("s", NodeKind::changepoint, 100, 120);
-        node("S", NodeKind::destination, 100, 200);
-        // corridor ends
-        edge("W", "w", F, 0);
-        edge("w", "W", F, 1);
-        edge("E", "e", F, 0);
-        edge("e", "E", F, 0);
-        edge("S", "s", F, 0);
-        edge("s", "S", F, 0);
-        // inside the junction: heading east at w: forward to e, right to s
-        edge("w", "e", F, 0);
-        edge("w", "s", R, 0);
-        // heading west at e: forward to w, left to s
-        edge("e", "w", F, 1);
-        edge("e", "s", L, 1);
-        // heading north at s: left to w, right to e
-        edge("s", "w", L, 1);
-        edge("s", "e", R, 1);
-    }
-};
+using sam::test::Junction;
 
 std::string behaviours(const Sam& sam, const nav::Plan& plan) {
     std::string out;

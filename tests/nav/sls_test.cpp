@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "junction.hpp"
+
 #include "sam/error.hpp"
 #include "sam/nav/planner.hpp"
 #include "sam/nav/sls.hpp"
@@ -20,45 +22,11 @@ using sam::NodeKind;
 using sam::Sam;
 namespace nav = sam::nav;
 
-constexpr int L = 0, F = 1, R = 2;  // the DECISION behaviour set
+using sam::test::L;
+using sam::test::F;
+using sam::test::R;
 
-// The T junction of planner_test.cpp (image y down):
-//
-//   W ----- w ----- e ----- E     W, E, S destinations; w, e, s changepoints
-//                s
-//                |
-//                S
-//
-// Slot 0 heads east or south, slot 1 west or north.
-struct Junction {
-    Sam sam;
-    std::map<std::string, sam::NodeId> n;
-    void node(const std::string& id, NodeKind k, double x, double y) { n[id] = sam.add_node(k, x, y, id); }
-    void edge(const std::string& a, const std::string& b, int beh, int slot) {
-        sam.add_edge(n[a], n[b], beh, slot, a + b);
-    }
-    EdgeId e(const std::string& a, const std::string& b) const { return *sam.find_edge(n.at(a), n.at(b)); }
-    Junction() {
-        node("W", NodeKind::destination, 0, 100);
-        node("w", NodeKind::changepoint, 80, 100);
-        node("e", NodeKind::changepoint, 120, 100);
-        node("E", NodeKind::destination, 200, 100);
-        node("s", NodeKind::changepoint, 100, 120);
-        node("S", NodeKind::destination, 100, 200);
-        edge("W", "w", F, 0);
-        edge("w", "W", F, 1);
-        edge("E", "e", F, 0);
-        edge("e", "E", F, 0);
-        edge("S", "s", F, 0);
-        edge("s", "S", F, 0);
-        edge("w", "e", F, 0);
-        edge("w", "s", R, 0);
-        edge("e", "w", F, 1);
-        edge("e", "s", L, 1);
-        edge("s", "w", L, 1);
-        edge("s", "e", R, 1);
-    }
-};
+using sam::test::Junction;
 
 // A scripted scorer: a high logit on the edge chosen for the next frame (none: all equal) and
 // the chosen proximity logit on every edge. Records what the navigator gave it.
