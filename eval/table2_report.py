@@ -4,6 +4,7 @@
 Usage: table2_report.py OUT EPISODES SECONDS  (reads OUT/json/*.json, writes Markdown on stdout)
 """
 import json
+import re
 import os
 import sys
 
@@ -123,7 +124,7 @@ for d in ("easy", "medium", "hard"):
     reasons = {}
     for r in j["runs"]:
         if not r["success_nav"]:
-            key = r["failure"] + ": " + r["reason"].split(" (")[0][:70]
+            key = r["failure"] + ": " + re.sub(r"[0-9][0-9.]*", "N", r["reason"].split(" (")[0])[:70]
             reasons[key] = reasons.get(key, 0) + 1
     lines.append("- %s: " % d + ("; ".join("%s (%d)" % (k, v) for k, v in sorted(reasons.items(), key=lambda kv: -kv[1])) or "none"))
     pics = os.path.join(out, "pictures", d)

@@ -305,6 +305,15 @@ TEST(SlsNavigator, FailedReplanStops) {
     d.step();
     scorer.near = -6.0f;
     scorer.edge = j.e("e", "w");  // heading west at w the only way on is into room W
+    // A slip at first: the plan and its command are kept...
+    const int frames = nav::NavigatorOptions{}.lost_frames;
+    for (int i = 1; i < frames; ++i) {
+        const auto st = d.step();
+        EXPECT_NE(name(j.sam, st.command), "stop") << i;
+        EXPECT_FALSE(st.replanned);
+        EXPECT_NE(st.note.find("no route to the goal"), std::string::npos) << st.note;
+    }
+    // ...until it persists: then the robot stops.
     for (int i = 0; i < 3; ++i) {
         const auto st = d.step();
         EXPECT_EQ(name(j.sam, st.command), "stop");

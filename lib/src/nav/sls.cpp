@@ -173,14 +173,35 @@ NavStatus Navigator::step(const Frame& frame) {
     if (j == m_plan.size()) {
         const std::size_t goal = m_goal_at[std::min(m_index, m_goal_at.size() - 1)];
         std::string why;
+        const EdgeId estimate = m_pose;
         if (!build_plan(m_pose, goal, &why)) {
-            st.command = Command::stop();
-            st.note += (st.note.empty() ? "" : "; ") + ("replan failed: " + why);  // keep a gap's note
-            return st;
+            // An edge pose with no route to the goal is more likely a localisation slip than the
+            // truth: keep the plan and its command for a while; stop when it persists.
+            ++m_unroutable;
+            if (m_unroutable >= m_options.lost_frames) {
+                st.command = Command::stop();
+                st.note += (st.note.empty() ? "" : "; ") + ("replan failed: " + why);  // keep a gap's note
+                return st;
+            }
+            m_pose = previous_pose;
+            st.edge = m_pose;
+            st.confidence = m_belief.count(key(m_pose)) ? m_belief[key(m_pose)].second : 0.0;
+            const int kept = crop.index_of(m_pose);
+            m_near = kept >= 0 && !scores.near_logits.empty() ? sigmoid(scores.near_logits[static_cast<std::size_t>(kept)]) : 0.0;
+            st.near = m_near;
+            st.note += (st.note.empty() ? "" : "; ") + ("estimate " + m_sam.edge(estimate).id +
+                                                        " has no route to the goal: plan kept");
+            j = m_index;
+        } else {
+            m_unroutable = 0;
+            st.replanned = true;
+            m_near = pn;
+            j = 0;  // the new plan starts on the pose
         }
-        st.replanned = true;
-        m_near = pn;
-    } else if (j > m_index) {
+    } else {
+        m_unroutable = 0;
+    }
+    if (j != m_plan.size() && j > m_index) {
         for (std::size_t i = m_index; i < j; ++i) m_px_passed += edge_length(m_sam, m_plan[i]);
         m_index = j;  // the pose moved on along the plan (GLN-Heu's switch; a late one for SLS)
         m_fired = false;
@@ -219,8 +240,10 @@ NavStatus Navigator::step(const Frame& frame) {
                 // distance while nothing has been passed yet. A room's destination edge is short,
                 // a dead end's corridor edge long.
                 m_halt_after = m_options.destination_halt;
+                // The detector fired detector_lead metres before the changepoint: add them.
                 if (m_px_passed > 0 && frame.odom_distance > 0)
-                    m_halt_after = std::clamp(0.9 * edge_length(m_sam, m_plan[last]) * frame.odom_distance / m_px_passed,
+                    m_halt_after = std::clamp(edge_length(m_sam, m_plan[last]) * frame.odom_distance / m_px_passed +
+                                                  (st.changepoint ? m_options.detector_lead : 0.0),
                                               0.5 * m_options.destination_halt, 50.0);
             }
             m_stall.push_back(frame.odom_distance);

@@ -73,6 +73,7 @@ struct NavigatorOptions {
     // (odometry per pixel of the edges passed), or this preset before any edge was passed, or
     // when the robot has stalled (stopped before a wall) for 2 s after half the preset.
     double destination_halt = 2.0;
+    double detector_lead = 1.5;       // m before a changepoint that the detector fires (the GLN's near distance)
     double frame_timeout = 1.0;       // s: a larger gap between frames stops the robot
     // A turn command is held until the robot has turned this far (odometry yaw) or driven this
     // far since it was issued: inside a junction the next changepoint is often nearer than the
@@ -129,6 +130,7 @@ private:
     bool m_fired = false;                 // the detector fired for plan edge m_index - 1
     std::deque<Frame> m_recent;
     int m_doubtful = 0;
+    int m_unroutable = 0;                 // frames in a row whose pose estimate had no route
     std::optional<double> m_halt_from;    // odometry when the last edge's command was issued
     double m_halt_after = 0.0;            // metres to drive on the last edge
     double m_px_passed = 0.0;             // pixel length of the plan edges passed (map scale)
