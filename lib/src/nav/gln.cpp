@@ -8,6 +8,7 @@
 
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
+#include "sam/io/model_card.hpp"
 
 namespace sam::nav {
 
@@ -18,8 +19,6 @@ constexpr int conv_channels[3] = {32, 64, 64};
 constexpr int conv_kernel[3] = {5, 5, 3};
 constexpr int conv_stride = 2;
 
-const std::string model_magic = "SAM-MODEL ";
-constexpr int model_format_version = 1;  // sam/nn/model_file.hpp (not included: it needs LibTorch)
 const std::string table_magic = "GLNW";
 constexpr std::uint32_t table_version = 1;
 
@@ -231,19 +230,12 @@ std::string gln_serialize(nlohmann::json card, const GlnArchitecture& arch, cons
         for (int d : t.shape) put_u32(w, static_cast<std::uint32_t>(d));
         for (float f : t.data) put_u32(w, std::bit_cast<std::uint32_t>(f));
     }
-    card["format"] = "sam-model";
-    card["format_version"] = model_format_version;
     card["model_type"] = gln_model_type;
     card["architecture"] = arch.to_json();
     card["weights_format"] = gln_weights_format;
     card["weights_bytes"] = w.size();
     card["weights_fnv1a64"] = fnv1a64_hex(w);
-    const std::string text = card.dump(2);
-    std::string out = model_magic + std::to_string(model_format_version) + "\n" + std::to_string(text.size()) + "\n";
-    out += text;
-    out += "\n";
-    out += w;
-    return out;
+    return io::model_file_header(std::move(card)) + w;
 }
 
 void gln_normalise(const float* in, float* out, std::size_t n, float max_range) {
@@ -278,40 +270,16 @@ std::vector<float> stack_frames(const std::vector<Frame>& recent, int frames, in
 Gln Gln::load(const std::string& path) { return parse(io::read_all(path), io::display_name(path)); }
 
 Gln Gln::parse(const std::string& bytes, const std::string& name) {
-    if (bytes.compare(0, model_magic.size(), model_magic) != 0)
-        throw FormatError(name, 1, "not a sam model file (no 'SAM-MODEL' header)");
-    const auto eol1 = bytes.find('\n');
-    const auto eol2 = eol1 == std::string::npos ? eol1 : bytes.find('\n', eol1 + 1);
-    if (eol2 == std::string::npos) throw FormatError(name, 1, "truncated model file header");
-    int version = 0;
-    std::size_t length = 0;
-    try {
-        version = std::stoi(bytes.substr(model_magic.size(), eol1 - model_magic.size()));
-        length = std::stoull(bytes.substr(eol1 + 1, eol2 - eol1 - 1));
-    } catch (const std::exception&) {
-        throw FormatError(name, 1, "malformed model file header");
-    }
-    if (version != model_format_version)
-        throw FormatError(name, 1, "model file format version " + std::to_string(version) + ", this build reads version " +
-                                       std::to_string(model_format_version));
-    if (length > bytes.size() || eol2 + 1 + length + 1 > bytes.size()) throw FormatError(name, 3, "truncated model card");
+    auto env = io::parse_model_envelope(bytes, name, gln_model_type);
     Gln g;
-    try {
-        g.m_card = nlohmann::json::parse(bytes.substr(eol2 + 1, length));
-    } catch (const nlohmann::json::exception& e) {
-        throw FormatError(name, 3, std::string("model card is not JSON: ") + e.what());
-    }
+    g.m_card = std::move(env.card);
     const auto& card = g.m_card;
-    if (!card.is_object() || card.value("format", std::string()) != "sam-model")
-        throw FormatError(name, 3, "model card lacks format 'sam-model'");
-    const std::string type = card.value("model_type", std::string());
-    if (type != gln_model_type) throw FormatError(name, 3, "model type is '" + type + "', expected 'gln'");
     const std::string wf = card.value("weights_format", std::string());
     if (wf != gln_weights_format)
         throw FormatError(name, 3, "GLN weights format is '" + wf + "', this build reads '" + gln_weights_format + "'");
     g.m_arch = GlnArchitecture::from_json(card.value("architecture", nlohmann::json()), name);
 
-    const std::size_t begin = eol2 + 1 + length + 1;
+    const std::size_t begin = env.weights_offset;
     const std::size_t have = bytes.size() - begin;
     if (!card.contains("weights_bytes") || !card["weights_bytes"].is_number_unsigned() ||
         !card.contains("weights_fnv1a64") || !card["weights_fnv1a64"].is_string())

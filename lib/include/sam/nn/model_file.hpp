@@ -16,9 +16,11 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "sam/io/model_card.hpp"
+
 namespace sam::nn {
 
-inline constexpr int model_format_version = 1;
+inline constexpr int model_format_version = io::model_format_version;  // sam/io/model_card.hpp
 
 struct ModelFile {
     nlohmann::json card;
