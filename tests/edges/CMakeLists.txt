@@ -7,3 +7,5 @@ target_precompile_headers(edges_test PRIVATE <torch/torch.h>)
 if(TARGET sam-read)
   add_dependencies(edges_test sam-read)
 endif()
+# Map-aware post-processing: no LibTorch, so no precompiled torch header and a fast build.
+sam_add_test(NAME edges_refine_test SOURCES refine_test.cpp LIBS sam_refine)

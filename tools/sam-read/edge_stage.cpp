@@ -6,6 +6,7 @@
 
 #include "sam/cli/runner.hpp"
 #include "sam/edges/phi_edge.hpp"
+#include "sam/edges/refine.hpp"
 #include "sam/error.hpp"
 #include "sam/io/graphml.hpp"
 
@@ -26,6 +27,14 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
     app.add_option("--edge-scales", o.scales, "Run only these scales of the edge model (0 = smallest window)")
         ->delimiter(',');
     app.add_option("--edge-batch", o.batch, "Nodes per phi_edge forward pass")->capture_default_str();
+    app.add_option("--max-detour", o.max_detour,
+                   "Drop edges whose path through free space (no ink) is longer than this times their length; "
+                   "0 = no check (default: 2, satellite 0)");
+    app.add_option("--ink-threshold", o.ink_threshold, "Grey level below which a pixel is ink, for --max-detour (default: 100)");
+    app.add_flag("--no-turn-check", o.no_turn_check,
+                 "Keep turn-left/turn-right labels that lie on the other side of the node's heading");
+    app.add_flag("--keep-isolated", o.keep_isolated, "Keep predicted changepoints that no edge reaches");
+    app.add_flag("--no-refine", o.no_refine, "No post-processing beyond the structural constraint (all three above off)");
 }
 
 std::string default_model(const std::string& map_type, const std::string& network) {
@@ -58,10 +67,29 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
     for (int s : o.scales)
         if (s < 0 || static_cast<std::size_t>(s) >= model.model->size())
             throw UsageError("--edge-scales: the model has " + std::to_string(model.model->size()) + " scales");
+    auto ro = edges::refine_defaults(map_type);
+    if (o.max_detour >= 0) ro.max_detour = o.max_detour;
+    if (o.ink_threshold >= 0) ro.space.ink_threshold = o.ink_threshold;
+    if (o.no_turn_check) ro.turn_sides = false;
+    if (o.keep_isolated || !o.nodes_from.empty()) ro.drop_isolated = false;
+    if (o.no_refine) {
+        ro.max_detour = 0;
+        ro.turn_sides = false;
+        ro.drop_isolated = false;
+    }
+    edges::FreeSpace space;
+    if (ro.max_detour > 0) {
+        space = edges::FreeSpace(image, ro.space);
+        po.free_space = &space;
+        po.max_detour = ro.max_detour;
+    }
     const auto st = edges::predict_edges(model, image, sam, po);
+    const std::size_t relabelled = ro.turn_sides ? edges::correct_turn_sides(sam, ro.side_threshold) : 0;
+    const std::size_t isolated = ro.drop_isolated ? edges::drop_isolated_changepoints(sam) : 0;
     std::ostringstream msg;
     msg << st.predicted << " edges predicted, " << st.reverse_added << " reverse edges added, " << st.removed
-        << " removed by the structural constraint";
+        << " removed by the structural constraint; " << st.blocked << " candidates through ink dropped, " << relabelled
+        << " turn sides corrected, " << isolated << " changepoints without edges dropped";
     cli::log(1, msg.str());
     nlohmann::json windows = nlohmann::json::array();
     for (const auto& s : model.model->scale_options()) windows.push_back(s.crop.window);
@@ -75,7 +103,15 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
                        {"per_scale_kept", st.per_scale_kept},
                        {"predicted", st.predicted},
                        {"reverse_added", st.reverse_added},
-                       {"removed_by_constraint", st.removed}};
+                       {"removed_by_constraint", st.removed},
+                       {"refine",
+                        {{"max_detour", ro.max_detour},
+                         {"ink_threshold", ro.space.ink_threshold},
+                         {"blocked", st.blocked},
+                         {"turn_sides", ro.turn_sides},
+                         {"turn_sides_corrected", relabelled},
+                         {"drop_isolated", ro.drop_isolated},
+                         {"isolated_dropped", isolated}}}};
     if (!o.nodes_from.empty()) params["nodes_from"] = std::filesystem::path(o.nodes_from).filename().string();
 }
 

@@ -1,6 +1,8 @@
 #include "sam/edges/phi_edge.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -168,6 +170,20 @@ PredictStats predict_edges(LoadedEdgeModel& model, const cv::Mat& map, Sam& sam,
     const int nb = static_cast<int>(model.behaviours.size());
     std::vector<std::vector<CandidateEdge>> per_scale(model.model->size());
     PredictStats st;
+    // Free-space check of a candidate, one path search per unordered pair of nodes.
+    std::map<std::pair<int, int>, bool> passable_pairs;
+    auto passable = [&](const CandidateEdge& c) {
+        if (!options.free_space || options.max_detour <= 0) return true;
+        const auto key = std::minmax(c.src, c.dst);
+        auto it = passable_pairs.find(key);
+        if (it == passable_pairs.end()) {
+            const auto& a = nodes[static_cast<std::size_t>(c.src)];
+            const auto& b = nodes[static_cast<std::size_t>(c.dst)];
+            const double r = options.free_space->detour({a.x, a.y}, {b.x, b.y}, options.max_detour);
+            it = passable_pairs.emplace(key, std::isnan(r) || r <= options.max_detour).first;
+        }
+        return it->second;
+    };
     for (std::size_t s = 0; s < model.model->size(); ++s) {
         if (!options.only_scales.empty() &&
             std::find(options.only_scales.begin(), options.only_scales.end(), static_cast<int>(s)) == options.only_scales.end())
@@ -195,7 +211,13 @@ PredictStats predict_edges(LoadedEdgeModel& model, const cv::Mat& map, Sam& sam,
             for (std::size_t i = 0; i < nbrs.size(); ++i) {
                 auto e = decode_assignment(plan[static_cast<int64_t>(i)], nbrs[i], nodes, static_cast<int>(start + i), nb,
                                            threshold, o.crop.window);
-                per_scale[s].insert(per_scale[s].end(), e.begin(), e.end());
+                for (const auto& c : e) {
+                    if (!passable(c)) {
+                        ++st.blocked;
+                        continue;
+                    }
+                    per_scale[s].push_back(c);
+                }
             }
         }
     }

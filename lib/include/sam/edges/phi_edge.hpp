@@ -11,6 +11,7 @@
 #include <torch/torch.h>
 
 #include "sam/edges/neighbours.hpp"
+#include "sam/edges/refine.hpp"
 #include "sam/edges/sinkhorn.hpp"
 #include "sam/graph/sam.hpp"
 #include "sam/nn/mlp.hpp"
@@ -93,12 +94,17 @@ struct PredictOptions {
     int batch = 32;              // nodes per forward pass
     SinkhornOptions sinkhorn;
     std::vector<int> only_scales;  // empty: all; else indices of the scales to run (ablation)
+    // Drop candidates whose path through the map's free space is longer than max_detour times
+    // their length (refine.hpp), before the scales are merged; none when null or max_detour <= 0.
+    const FreeSpace* free_space = nullptr;
+    double max_detour = 0;
 };
 
 struct PredictStats {
     std::vector<std::size_t> per_scale_candidates;
     std::vector<std::size_t> per_scale_kept;
     std::size_t predicted = 0, reverse_added = 0, removed = 0;
+    std::size_t blocked = 0;  // candidates dropped by the free-space check
     int max_sinkhorn_iterations = 0;
 };
 

@@ -1,0 +1,217 @@
+#include "sam/edges/refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace sam::edges {
+
+FreeSpace::FreeSpace(const cv::Mat& bgr, const FreeSpaceOptions& o) : m_cell(o.cell_px), m_snap(o.snap_px) {
+    if (bgr.empty()) return;
+    if (bgr.depth() != CV_8U) throw std::invalid_argument("free space: the map must be 8-bit");
+    if (o.cell_px < 1 || o.dilate_px < 0 || o.ink_threshold < 0 || o.ink_threshold > 256 || !(o.snap_px >= 0))
+        throw std::invalid_argument("free space: option out of range");
+    cv::Mat grey;
+    switch (bgr.channels()) {
+        case 1: grey = bgr; break;
+        case 3: cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY); break;
+        case 4: cv::cvtColor(bgr, grey, cv::COLOR_BGRA2GRAY); break;
+        default: throw std::invalid_argument("free space: the map must have 1, 3 or 4 channels");
+    }
+    cv::Mat ink = grey < o.ink_threshold;  // 255 where ink
+    if (o.dilate_px > 0) {
+        const int k = 2 * o.dilate_px + 1;
+        cv::dilate(ink, ink, cv::getStructuringElement(cv::MORPH_RECT, {k, k}));
+    }
+    const int w = (ink.cols + m_cell - 1) / m_cell, h = (ink.rows + m_cell - 1) / m_cell;
+    m_blocked = cv::Mat::zeros(h, w, CV_8U);
+    for (int y = 0; y < ink.rows; ++y) {
+        const auto* row = ink.ptr<unsigned char>(y);
+        auto* cells = m_blocked.ptr<unsigned char>(y / m_cell);
+        for (int x = 0; x < ink.cols; ++x)
+            if (row[x]) cells[x / m_cell] = 1;
+    }
+}
+
+double FreeSpace::blocked_fraction() const {
+    if (m_blocked.empty()) return 0.0;
+    return static_cast<double>(cv::countNonZero(m_blocked)) / static_cast<double>(m_blocked.total());
+}
+
+bool FreeSpace::blocked(cv::Point2d p) const {
+    if (m_blocked.empty() || !std::isfinite(p.x) || !std::isfinite(p.y)) return true;
+    const int cx = static_cast<int>(std::floor(p.x / m_cell)), cy = static_cast<int>(std::floor(p.y / m_cell));
+    if (cx < 0 || cy < 0 || cx >= m_blocked.cols || cy >= m_blocked.rows) return true;
+    return m_blocked.at<unsigned char>(cy, cx) != 0;
+}
+
+bool FreeSpace::snap(int& cx, int& cy) const {
+    auto free = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < m_blocked.cols && y < m_blocked.rows && m_blocked.at<unsigned char>(y, x) == 0;
+    };
+    if (free(cx, cy)) return true;
+    const int r = static_cast<int>(std::ceil(m_snap / m_cell));
+    int best = std::numeric_limits<int>::max(), bx = 0, by = 0;
+    for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+            const int d = dx * dx + dy * dy;
+            if (d > r * r || d >= best || !free(cx + dx, cy + dy)) continue;
+            best = d;
+            bx = cx + dx;
+            by = cy + dy;
+        }
+    if (best == std::numeric_limits<int>::max()) return false;
+    cx = bx;
+    cy = by;
+    return true;
+}
+
+double FreeSpace::path_length(cv::Point2d a, cv::Point2d b, double max_length) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    if (m_blocked.empty() || !std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y))
+        return std::numeric_limits<double>::quiet_NaN();
+    int ax = static_cast<int>(std::floor(a.x / m_cell)), ay = static_cast<int>(std::floor(a.y / m_cell));
+    int bx = static_cast<int>(std::floor(b.x / m_cell)), by = static_cast<int>(std::floor(b.y / m_cell));
+    ax = std::clamp(ax, 0, m_blocked.cols - 1);
+    ay = std::clamp(ay, 0, m_blocked.rows - 1);
+    bx = std::clamp(bx, 0, m_blocked.cols - 1);
+    by = std::clamp(by, 0, m_blocked.rows - 1);
+    if (!snap(ax, ay) || !snap(bx, by)) return std::numeric_limits<double>::quiet_NaN();
+    if (ax == bx && ay == by) return 0.0;
+    const double budget = max_length / m_cell;  // in cells
+    // A path no longer than the budget stays in the ellipse with foci a and b, so in its box.
+    const double reach = std::max(0.0, budget) / 2.0 + 1.0;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min(ax, bx) - reach)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min(ay, by) - reach)));
+    const int x1 = std::min(m_blocked.cols - 1, static_cast<int>(std::ceil(std::max(ax, bx) + reach)));
+    const int y1 = std::min(m_blocked.rows - 1, static_cast<int>(std::ceil(std::max(ay, by) + reach)));
+    const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+    std::vector<double> g(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), inf);
+    auto index = [&](int x, int y) { return static_cast<std::size_t>(y - y0) * static_cast<std::size_t>(w) + (x - x0); };
+    auto octile = [&](int x, int y) {
+        const double dx = std::abs(x - bx), dy = std::abs(y - by);
+        return std::max(dx, dy) + (std::sqrt(2.0) - 1.0) * std::min(dx, dy);
+    };
+    // A* with the octile heuristic (consistent on the 8-grid); ties broken by cell index, so
+    // the search is deterministic.
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    g[index(ax, ay)] = 0.0;
+    open.emplace(octile(ax, ay), index(ax, ay));
+    static const int dxs[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dys[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+    const std::size_t goal = index(bx, by);
+    while (!open.empty()) {
+        const auto [f, i] = open.top();
+        open.pop();
+        const int x = x0 + static_cast<int>(i % static_cast<std::size_t>(w));
+        const int y = y0 + static_cast<int>(i / static_cast<std::size_t>(w));
+        const double gi = g[i];
+        if (f > gi + octile(x, y) + 1e-9) continue;  // stale entry
+        if (f > budget + 1e-9) break;
+        if (i == goal) return gi * m_cell;
+        for (int d = 0; d < 8; ++d) {
+            const int nx = x + dxs[d], ny = y + dys[d];
+            if (nx < x0 || ny < y0 || nx > x1 || ny > y1) continue;
+            if (m_blocked.at<unsigned char>(ny, nx)) continue;
+            // No cutting a blocked corner diagonally.
+            if (d >= 4 && (m_blocked.at<unsigned char>(y, nx) || m_blocked.at<unsigned char>(ny, x))) continue;
+            const double ng = gi + (d >= 4 ? std::sqrt(2.0) : 1.0);
+            const std::size_t j = index(nx, ny);
+            if (ng + 1e-12 < g[j]) {
+                g[j] = ng;
+                open.emplace(ng + octile(nx, ny), j);
+            }
+        }
+    }
+    return inf;
+}
+
+double FreeSpace::detour(cv::Point2d a, cv::Point2d b, double max_ratio) const {
+    const double straight = std::hypot(b.x - a.x, b.y - a.y);
+    if (straight < 2.0 * m_cell) return 1.0;
+    const double len = path_length(a, b, max_ratio * straight);
+    if (std::isnan(len)) return len;
+    if (std::isinf(len)) return len;
+    return std::max(1.0, len / straight);
+}
+
+RefineOptions refine_defaults(std::string_view map_type) {
+    RefineOptions o;
+    if (map_type == "satellite") o.max_detour = 0;  // roads are not bounded by ink
+    return o;
+}
+
+std::size_t correct_turn_sides(Sam& sam, double side_threshold) {
+    const auto& set = sam.behaviours();
+    const int fwd = set.index_of("go-forward"), left = set.index_of("turn-left"), right = set.index_of("turn-right");
+    if (fwd < 0 || left < 0 || right < 0) return 0;
+    auto& g = sam.graph();
+    std::size_t changed = 0;
+    for (auto u : sam.nodes()) {
+        // Heading of slot s: its go-forward edges, and the reversed go-forward edges of the other
+        // slot (the two slots are opposite orientations through the node).
+        double hx[2] = {0, 0}, hy[2] = {0, 0};
+        const auto& p = sam.node(u);
+        auto direction = [&](NodeId v) {
+            const double dx = sam.node(v).x - p.x, dy = sam.node(v).y - p.y;
+            const double len = std::hypot(dx, dy);
+            return len > 0 ? std::make_pair(dx / len, dy / len) : std::make_pair(0.0, 0.0);
+        };
+        for (auto e : boost::make_iterator_range(boost::out_edges(u, g))) {
+            const auto& ep = sam.edge(e);
+            if (ep.behaviour != fwd || ep.slot < 0 || ep.slot > 1) continue;
+            const auto [dx, dy] = direction(sam.target(e));
+            hx[ep.slot] += dx;
+            hy[ep.slot] += dy;
+            hx[1 - ep.slot] -= dx;
+            hy[1 - ep.slot] -= dy;
+        }
+        std::vector<EdgeId> out;
+        for (auto e : boost::make_iterator_range(boost::out_edges(u, g))) out.push_back(e);
+        for (auto e : out) {
+            auto& ep = sam.edge(e);
+            if ((ep.behaviour != left && ep.behaviour != right) || ep.slot < 0 || ep.slot > 1) continue;
+            const double hl = std::hypot(hx[ep.slot], hy[ep.slot]);
+            if (hl < 1e-9) continue;
+            const double ux = hx[ep.slot] / hl, uy = hy[ep.slot] / hl;
+            const auto [dx, dy] = direction(sam.target(e));
+            // Image y points down: left of heading (ux, uy) on screen is (uy, -ux).
+            const double side = dx * uy - dy * ux;
+            int want = ep.behaviour;
+            if (side > side_threshold) want = left;
+            if (side < -side_threshold) want = right;
+            if (want == ep.behaviour) continue;
+            bool taken = false;
+            for (auto f : out)
+                if (f != e && sam.edge(f).slot == ep.slot && sam.edge(f).behaviour == want) taken = true;
+            if (taken) continue;
+            ep.behaviour = want;
+            ++changed;
+        }
+    }
+    return changed;
+}
+
+std::size_t drop_isolated_changepoints(Sam& sam) {
+    const auto& g = sam.graph();
+    std::size_t removed = 0;
+    auto keep = [&](NodeId v) {
+        const bool isolated = sam.node(v).kind == NodeKind::changepoint && boost::out_degree(v, g) == 0 &&
+                              boost::in_degree(v, g) == 0;
+        if (isolated) ++removed;
+        return !isolated;
+    };
+    Sam kept = filter_nodes(sam, keep);
+    if (removed > 0) sam = std::move(kept);
+    return removed;
+}
+
+}  // namespace sam::edges
