@@ -188,3 +188,67 @@ TEST(EdgeTrain, SameSeedOnOneThreadGivesIdenticalWeights) {
     other.seed = 12;
     EXPECT_NE(first, bytes_of(other));
 }
+
+TEST(EdgeTrain, NodeNoiseKeepsTheCentreAndRemapsItsEdges) {
+    // Nodes: 0 changepoint, 1 changepoint (centre), 2 destination, 3 changepoint; the centre's
+    // edges go to 0, 2 and 3.
+    const std::vector<NodePoint> clean = {{0, 0, false}, {50, 0, false}, {100, 0, true}, {50, 50, false}};
+    const std::vector<std::pair<int, int>> clean_out = {{0, 1}, {2, 4}, {3, 0}};
+    AugmentOptions a;
+    {
+        // No noise: unchanged.
+        auto nodes = clean;
+        auto out = clean_out;
+        int v = 1;
+        std::mt19937_64 rng(3);
+        perturb_nodes(nodes, out, v, rng, a);
+        ASSERT_EQ(nodes.size(), clean.size());
+        EXPECT_EQ(v, 1);
+        EXPECT_EQ(out, clean_out);
+        for (std::size_t i = 0; i < nodes.size(); ++i) EXPECT_EQ(nodes[i].x, clean[i].x);
+    }
+    {
+        // Every changepoint but the centre dropped: the destination stays, with its edge.
+        a.node_drop = 1.0;
+        auto nodes = clean;
+        auto out = clean_out;
+        int v = 1;
+        std::mt19937_64 rng(3);
+        perturb_nodes(nodes, out, v, rng, a);
+        ASSERT_EQ(nodes.size(), 2u);
+        EXPECT_EQ(v, 0);
+        EXPECT_EQ(nodes[1].x, 100);
+        EXPECT_TRUE(nodes[1].destination);
+        ASSERT_EQ(out.size(), 1u);
+        EXPECT_EQ(out[0], std::make_pair(1, 4));
+    }
+    {
+        // A spurious changepoint beside every changepoint, in range, with no edges; jitter
+        // moves changepoints but never destinations.
+        a.node_drop = 0;
+        a.node_spurious = 1.0;
+        a.node_jitter = 2.0;
+        a.spurious_min = 15;
+        a.spurious_max = 40;
+        auto nodes = clean;
+        auto out = clean_out;
+        int v = 1;
+        std::mt19937_64 rng(5);
+        perturb_nodes(nodes, out, v, rng, a);
+        ASSERT_EQ(nodes.size(), 7u);  // 3 changepoints x 2 + 1 destination
+        EXPECT_EQ(v, 2);              // 0, its spurious twin, then the centre
+        int destinations = 0;
+        for (const auto& n : nodes) destinations += n.destination ? 1 : 0;
+        EXPECT_EQ(destinations, 1);
+        EXPECT_EQ(nodes[4].x, 100);  // the destination, unmoved
+        EXPECT_EQ(nodes[4].y, 0);
+        const double d = std::hypot(nodes[1].x - 0, nodes[1].y - 0);
+        EXPECT_GE(d, 15 - 1e-9);
+        EXPECT_LE(d, 40 + 1e-9);
+        EXPECT_NE(nodes[2].x, 50);  // the centre moved
+        ASSERT_EQ(out.size(), 3u);
+        EXPECT_EQ(out[0], std::make_pair(0, 1));
+        EXPECT_EQ(out[1], std::make_pair(4, 4));
+        EXPECT_EQ(out[2], std::make_pair(5, 0));
+    }
+}

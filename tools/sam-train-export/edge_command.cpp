@@ -38,6 +38,17 @@ void EdgeCommand::setup(CLI::App& app) {
     app.add_option("--lr", m_train.lr, "Fine-tuning learning rate (Adam)")->capture_default_str();
     app.add_option("--supcon-lr", m_train.supcon_lr, "SupCon learning rate (Adam)")->capture_default_str();
     app.add_option("--jitter", m_train.augment.jitter, "Centre jitter radius, map pixels")->capture_default_str();
+    app.add_option("--node-noise", m_train.augment.node_noise,
+                   "Fraction of samples whose nodes look like the node stage's (the four options below)")
+        ->capture_default_str();
+    app.add_option("--node-jitter", m_train.augment.node_jitter, "Node position noise, px per axis (Gaussian sigma)")
+        ->capture_default_str();
+    app.add_option("--node-drop", m_train.augment.node_drop, "Probability that a neighbour changepoint is missing")
+        ->capture_default_str();
+    app.add_option("--node-spurious", m_train.augment.node_spurious,
+                   "Probability of a spurious changepoint next to each changepoint")->capture_default_str();
+    app.add_option("--spurious-distance", m_spurious, "Spurious changepoints' distance range MIN,MAX px")
+        ->delimiter(',')->expected(2);
     app.add_option("--budget", m_budget_s, "Seconds per network (0 = no limit)")->capture_default_str();
     app.add_option("--threshold", m_threshold, "Assignment threshold stored in the card")->capture_default_str();
     app.add_option("--seed", m_train.seed, "Random seed")->capture_default_str();
@@ -57,6 +68,18 @@ int EdgeCommand::run() {
     if (!m_min_distance.empty() && m_min_distance.size() != m_windows.size())
         throw UsageError("--min-distance needs one value per window");
     if (m_k < 1 || m_input_size < 16) throw UsageError("--k must be >= 1 and --input-size >= 16");
+    {
+        const auto& a = m_train.augment;
+        auto prob = [](double x) { return x >= 0 && x <= 1; };
+        if (!prob(a.node_noise) || !prob(a.node_drop) || !prob(a.node_spurious) || !(a.node_jitter >= 0))
+            throw UsageError("--node-noise, --node-drop and --node-spurious must be in [0, 1], --node-jitter >= 0");
+        if (!m_spurious.empty()) {
+            if (!(m_spurious[0] >= 0) || !(m_spurious[1] >= m_spurious[0]))
+                throw UsageError("--spurious-distance needs 0 <= MIN <= MAX");
+            m_train.augment.spurious_min = m_spurious[0];
+            m_train.augment.spurious_max = m_spurious[1];
+        }
+    }
     nn::set_threads(m_threads);
 
     std::vector<edges::EdgeTrainMap> maps, vmaps;
@@ -144,7 +167,12 @@ int EdgeCommand::run() {
                                {"scale", {m_train.augment.min_scale, m_train.augment.max_scale}},
                                {"mirror", m_train.augment.mirror},
                                {"jitter_px", m_train.augment.jitter},
-                               {"colour", m_train.augment.colour}}},
+                               {"colour", m_train.augment.colour},
+                               {"node_noise", m_train.augment.node_noise},
+                               {"node_jitter_px", m_train.augment.node_jitter},
+                               {"node_drop", m_train.augment.node_drop},
+                               {"node_spurious", m_train.augment.node_spurious},
+                               {"spurious_px", {m_train.augment.spurious_min, m_train.augment.spurious_max}}}},
                              {"threads", m_threads},
                              {"scales", scales},
                              {"seconds", total_s}}},

@@ -29,6 +29,7 @@ private:
     std::string m_encoding = "stacked";
     double m_width = 0.35;
     double m_budget_s = 600;
+    std::vector<double> m_spurious;  // MIN,MAX px; empty = the defaults
     int m_threads = 2;
     double m_threshold = 0.5;
     edges::EdgeTrainOptions m_train;

@@ -66,6 +66,38 @@ CropTransform random_transform(std::mt19937_64& rng, const AugmentOptions& a) {
     return t;
 }
 
+void perturb_nodes(std::vector<NodePoint>& nodes, std::vector<std::pair<int, int>>& out, int& v, std::mt19937_64& rng,
+                   const AugmentOptions& a) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::normal_distribution<double> n(0.0, 1.0);
+    std::vector<int> index(nodes.size(), -1);
+    std::vector<NodePoint> kept;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        const bool centre = static_cast<int>(i) == v;
+        // Destinations are given by the user: never dropped, never moved.
+        const bool dest = nodes[i].destination;
+        if (!centre && !dest && u(rng) < a.node_drop) continue;
+        NodePoint p = nodes[i];
+        if (!dest && a.node_jitter > 0) {
+            p.x += a.node_jitter * n(rng);
+            p.y += a.node_jitter * n(rng);
+        }
+        index[i] = static_cast<int>(kept.size());
+        kept.push_back(p);
+        if (!dest && u(rng) < a.node_spurious) {
+            const double r = a.spurious_min + (a.spurious_max - a.spurious_min) * u(rng), th = 2 * M_PI * u(rng);
+            kept.push_back({nodes[i].x + r * std::cos(th), nodes[i].y + r * std::sin(th), false});
+        }
+    }
+    std::vector<std::pair<int, int>> remapped;
+    for (const auto& [dst, c] : out)
+        if (dst >= 0 && static_cast<std::size_t>(dst) < index.size() && index[static_cast<std::size_t>(dst)] >= 0)
+            remapped.emplace_back(index[static_cast<std::size_t>(dst)], c);
+    v = index[static_cast<std::size_t>(v)];
+    nodes = std::move(kept);
+    out = std::move(remapped);
+}
+
 torch::Tensor slot_invariant_loss(const torch::Tensor& log_plan, const torch::Tensor& cls, const torch::Tensor& valid,
                                   int num_behaviours, int num_slots) {
     const int64_t b = cls.size(0), k = cls.size(1), n = static_cast<int64_t>(num_behaviours) * num_slots;
@@ -141,11 +173,22 @@ Batch make_batch(const Prepared& p, const std::vector<EdgeTrainMap>& maps, const
         const auto [m, v] = p.all[pick(rng)];
         const auto& set = maps[static_cast<std::size_t>(m)].gt.behaviours();
         auto t0 = random_transform(rng, o.augment);
+        const auto& clean_nodes = p.nodes[static_cast<std::size_t>(m)];
+        const auto& clean_out = p.out[static_cast<std::size_t>(m)][static_cast<std::size_t>(v)];
+        std::vector<NodePoint> noisy_nodes;
+        std::vector<std::pair<int, int>> noisy_out;
+        int centre = v;
+        const bool noisy = o.augment.node_noise > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < o.augment.node_noise;
+        if (noisy) {
+            noisy_nodes = clean_nodes;
+            noisy_out = clean_out;
+            perturb_nodes(noisy_nodes, noisy_out, centre, rng, o.augment);
+        }
         for (int view = 0; view < views; ++view) {
             auto t = view == 0 ? t0 : random_transform(rng, o.augment);
             t.mirror = t0.mirror;  // views of one sample share its labels
-            auto s = make_sample(p.image[static_cast<std::size_t>(m)], p.nodes[static_cast<std::size_t>(m)],
-                                 p.out[static_cast<std::size_t>(m)][static_cast<std::size_t>(v)], v, o.net.crop, set, t);
+            auto s = make_sample(p.image[static_cast<std::size_t>(m)], noisy ? noisy_nodes : clean_nodes,
+                                 noisy ? noisy_out : clean_out, centre, o.net.crop, set, t);
             colour_jitter(s.x, rng, o.augment.colour, stacked);
             xs.push_back(s.x);
             for (int c : s.cls) cls.push_back(c);

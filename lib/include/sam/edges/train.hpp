@@ -31,7 +31,22 @@ struct AugmentOptions {
     bool mirror = true;
     double jitter = 6.0;                          // centre shift radius, map pixels
     double colour = 0.15;                         // brightness/contrast jitter amplitude
+    // Node noise, so that the network learns the nodes the node stage really gives (a fraction
+    // node_noise of the samples): every node moved by a Gaussian of node_jitter px per axis,
+    // each neighbour missing with probability node_drop, and next to each node with probability
+    // node_spurious a spurious changepoint (no edges) at spurious_min..spurious_max px.
+    double node_noise = 0.0;
+    double node_jitter = 0.0;
+    double node_drop = 0.0;
+    double node_spurious = 0.0;
+    double spurious_min = 15.0, spurious_max = 40.0;
 };
+
+// A noisy copy of one map's nodes and node v's out-edges for AugmentOptions' node noise:
+// v is kept (it is *v after the call), dropped nodes take their edges with them, spurious nodes
+// are changepoints with no edges.
+void perturb_nodes(std::vector<NodePoint>& nodes, std::vector<std::pair<int, int>>& out, int& v,
+                   std::mt19937_64& rng, const AugmentOptions& a);
 
 // A training sample of one node at one scale.
 struct EdgeSample {
