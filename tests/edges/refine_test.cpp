@@ -498,8 +498,11 @@ TEST(DropIsolated, EmptySam) {
 
 TEST(RefineDefaults, SatelliteHasNoFreeSpaceCheck) {
     EXPECT_EQ(refine_defaults("satellite").max_detour, 0.0);
+    EXPECT_FALSE(refine_defaults("satellite").drop_isolated);
     EXPECT_GT(refine_defaults("sketch").max_detour, 0.0);
     EXPECT_GT(refine_defaults("floorplan").max_detour, 0.0);
-    EXPECT_TRUE(refine_defaults("sketch").turn_sides);
+    EXPECT_FALSE(refine_defaults("sketch").turn_sides);  // measured neutral: opt-in
     EXPECT_TRUE(refine_defaults("sketch").drop_isolated);
+    // Floor-plans: only walls are ink (door swings and hatching are lighter).
+    EXPECT_LT(refine_defaults("floorplan").space.ink_threshold, refine_defaults("sketch").space.ink_threshold);
 }

@@ -30,11 +30,12 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
     app.add_option("--max-detour", o.max_detour,
                    "Drop edges whose path through free space (no ink) is longer than this times their length; "
                    "0 = no check (default: 2, satellite 0)");
-    app.add_option("--ink-threshold", o.ink_threshold, "Grey level below which a pixel is ink, for --max-detour (default: 100)");
-    app.add_flag("--no-turn-check", o.no_turn_check,
-                 "Keep turn-left/turn-right labels that lie on the other side of the node's heading");
+    app.add_option("--ink-threshold", o.ink_threshold,
+                   "Grey level below which a pixel is ink, for --max-detour (default: 100, floorplan 50)");
+    app.add_flag("--turn-check", o.turn_check,
+                 "Swap turn-left/turn-right labels that lie on the other side of the node's heading");
     app.add_flag("--keep-isolated", o.keep_isolated, "Keep predicted changepoints that no edge reaches");
-    app.add_flag("--no-refine", o.no_refine, "No post-processing beyond the structural constraint (all three above off)");
+    app.add_flag("--no-refine", o.no_refine, "No post-processing beyond the structural constraint (the options above off)");
 }
 
 std::string default_model(const std::string& map_type, const std::string& network) {
@@ -70,7 +71,7 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
     auto ro = edges::refine_defaults(map_type);
     if (o.max_detour >= 0) ro.max_detour = o.max_detour;
     if (o.ink_threshold >= 0) ro.space.ink_threshold = o.ink_threshold;
-    if (o.no_turn_check) ro.turn_sides = false;
+    if (o.turn_check) ro.turn_sides = true;
     if (o.keep_isolated || !o.nodes_from.empty()) ro.drop_isolated = false;
     if (o.no_refine) {
         ro.max_detour = 0;

@@ -22,9 +22,9 @@ struct EdgeStageOptions {
     // Post-processing (sam/edges/refine.hpp); < 0 / unset = the map type's default.
     double max_detour = -1;       // 0 = no free-space check
     int ink_threshold = -1;
-    bool no_turn_check = false;
+    bool turn_check = false;
     bool keep_isolated = false;
-    bool no_refine = false;       // none of the three
+    bool no_refine = false;       // none of them
 };
 
 // Binds --edge-model, --nodes-from, --edge-threshold, --edge-scales and the post-processing options.

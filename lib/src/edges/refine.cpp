@@ -145,7 +145,13 @@ double FreeSpace::detour(cv::Point2d a, cv::Point2d b, double max_ratio) const {
 
 RefineOptions refine_defaults(std::string_view map_type) {
     RefineOptions o;
-    if (map_type == "satellite") o.max_detour = 0;  // roads are not bounded by ink
+    if (map_type == "satellite") {
+        o.max_detour = 0;  // roads are not bounded by ink
+        // With no free-space check nothing new leaves a changepoint alone, and on TuasSouth3 the
+        // two that were had true ones under them (A recall .602 -> .592).
+        o.drop_isolated = false;
+    }
+    if (map_type == "floorplan") o.space.ink_threshold = 50;
     return o;
 }
 

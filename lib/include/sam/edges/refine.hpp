@@ -56,14 +56,18 @@ struct RefineOptions {
     FreeSpaceOptions space;
     // Swap turn-left and turn-right where the edge lies clearly on the other side of its slot's
     // heading (the heading from the node's go-forward edges): |sin| of the angle above this.
-    bool turn_sides = true;
+    // Off by default: measured end to end it is neutral (sketch validation C F1 +.003 / -.006,
+    // satellite +.012 / -.009): the networks rarely mix up the two sides.
+    bool turn_sides = false;
     double side_threshold = 0.35;
     // Remove changepoints that no edge reaches (a changepoint with no behaviour is no place to
     // switch behaviour); only for predicted nodes, never for given ones.
     bool drop_isolated = true;
 };
 
-// Defaults per map type: satellite maps have no ink walls, so no free-space check there.
+// Defaults per map type (measured end to end on validation maps, eval/README.md): sketches ink
+// below grey 100; floor-plans below 50 (door swings, stair hatching and labels are lighter than
+// walls); satellite maps have no ink walls, so no free-space check and no dropping there.
 RefineOptions refine_defaults(std::string_view map_type);
 
 // Relabels turn edges whose side disagrees with the geometry (see RefineOptions::turn_sides),
