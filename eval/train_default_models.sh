@@ -86,10 +86,21 @@ wait
 node satellite satellite_node.raw.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --exclude TuasSouth3 &&
     "$train" tune "$OUT/satellite_node.raw.pt" --views 2 --threads 1 --val "$REF/satmap" --val-maps TuasSouth1 TuasSouth2 \
         -o "$OUT/satellite_node.pt" --overwrite 2>> "$OUT/satellite_node.raw.pt.log" &
-edge sketch sketch_edge.pt --supcon-steps 150 --budget 600 \
+# Session 5: node noise (half the samples with nodes as a whole read gives them: sketch node
+# positions off by 5 px per axis, 10% of neighbours missing, a spurious changepoint 15-40 px
+# beside 15% of them; floor-plan 4.5 px, 15%, 15%), measured end to end with sam-read's
+# free-space check, (C) F1 without / with: sketch-ref .464 / .497, sketch-synth .658 / .731,
+# sketch-val (seeds 100000-100009) .576 / .603, floorplan-synth .417 / .453, floorplan-val .423 /
+# .427; on the annotated nodes sketch (C) .735/.631 -> .800/.636, floor-plan .979/.952 ->
+# .975/.913. Each network took 690-840 s on the loaded 2-core machine, hence --budget 1200.
+SKETCH_NOISE="--node-noise 0.5 --node-jitter 5 --node-drop 0.1 --node-spurious 0.15 --spurious-distance 15,40"
+FLOORPLAN_NOISE="--node-noise 0.5 --node-jitter 4.5 --node-drop 0.15 --node-spurious 0.15 --spurious-distance 15,40"
+# shellcheck disable=SC2086
+edge sketch sketch_edge.pt --supcon-steps 150 --budget 1200 $SKETCH_NOISE \
     --data "$REF/hand_drawn" --data "$WORK/sketch-train" --val-maps COM2_L3 ICUBE_L3 &
 wait
-edge floorplan floorplan_edge.pt --supcon-steps 150 --budget 600 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
+# shellcheck disable=SC2086
+edge floorplan floorplan_edge.pt --supcon-steps 150 --budget 1200 $FLOORPLAN_NOISE --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
 edge satellite satellite_edge.pt --supcon-steps 150 --budget 600 --data "$REF/satmap" --data "$WORK/satellite-train" --val-maps TuasSouth3 &
 wait
 grep -h "validation\|trained in" "$OUT"/*.log >&2

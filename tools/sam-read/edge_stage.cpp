@@ -79,10 +79,22 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
         ro.drop_isolated = false;
     }
     edges::FreeSpace space;
+    std::size_t nodes_on_ink = 0;
+    bool ink_is_path = false;
     if (ro.max_detour > 0) {
         space = edges::FreeSpace(image, ro.space);
-        po.free_space = &space;
-        po.max_detour = ro.max_detour;
+        // Walls are ink and nodes sit between them; where most nodes lie on ink, the drawing's
+        // lines are the paths themselves (a line sketch of routes) and free space says nothing.
+        for (auto v : sam.nodes())
+            if (space.blocked({sam.node(v).x, sam.node(v).y})) ++nodes_on_ink;
+        ink_is_path = sam.num_nodes() > 0 && 2 * nodes_on_ink > sam.num_nodes();
+        if (ink_is_path) {
+            cli::log(1, std::to_string(nodes_on_ink) + " of " + std::to_string(sam.num_nodes()) +
+                            " nodes lie on ink: its lines look like paths, not walls, so no free-space check");
+        } else {
+            po.free_space = &space;
+            po.max_detour = ro.max_detour;
+        }
     }
     const auto st = edges::predict_edges(model, image, sam, po);
     const std::size_t relabelled = ro.turn_sides ? edges::correct_turn_sides(sam, ro.side_threshold) : 0;
@@ -107,6 +119,8 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
                        {"removed_by_constraint", st.removed},
                        {"refine",
                         {{"max_detour", ro.max_detour},
+                         {"nodes_on_ink", nodes_on_ink},
+                         {"free_space_checked", po.free_space != nullptr},
                          {"ink_threshold", ro.space.ink_threshold},
                          {"blocked", st.blocked},
                          {"turn_sides", ro.turn_sides},
