@@ -215,6 +215,22 @@ TEST(Protocol, DamagedBinaryFrameFollowedByJson) {
     }
 }
 
+TEST(Protocol, BinaryFrameOfAnotherVersionFollowedByJson) {
+    // Only the version is wrong: the frame is skipped whole and the JSON frames after it (which
+    // hold no binary magic to resync on) are kept, also when the bytes come one at a time.
+    std::string other = nav::encode_frame_binary(frame(1.0));
+    other[4] = static_cast<char>(nav::binary_frame_version + 1);
+    for (std::size_t chunk : {std::size_t{0}, std::size_t{1}}) {
+        SCOPED_TRACE("chunk " + std::to_string(chunk));
+        const auto d = decode(other + nav::encode_frame_json(frame(1.2)) + nav::encode_frame_json(frame(1.4)), chunk);
+        ASSERT_EQ(d.frames.size(), 2u) << warnings_text(d);
+        expect_same(d.frames[0], frame(1.2));
+        expect_same(d.frames[1], frame(1.4));
+        ASSERT_EQ(d.warnings.size(), 1u) << warnings_text(d);
+        EXPECT_TRUE(has_warning(d, "version")) << warnings_text(d);
+    }
+}
+
 TEST(Protocol, FlippedMagicResyncsOnTheNextBinaryFrame) {
     // A binary-only stream (as sam-nav sim --pipe sends) with a corrupted magic: the bytes up to
     // the next frame are garbage; the frames after it still decode.

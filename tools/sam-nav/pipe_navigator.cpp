@@ -104,8 +104,9 @@ nav::Command PipeNavigator::exchange(const nav::Frame& frame) {
             throw Error("sam-nav run ended before answering a frame");
         }
         const auto j = nlohmann::json::parse(line, nullptr, false);
+        // A status line for silence may carry "t": null; it answers no frame.
         if (j.is_discarded() || !j.is_object() || j.value("type", "") != "status" || !j.contains("t") ||
-            j["t"].get<double>() != frame.t)
+            !j["t"].is_number() || j["t"].get<double>() != frame.t)
             continue;
         // SAM_NAV_PIPE_LOG=1 echoes the runtime's status lines to stderr (debugging episodes).
         if (std::getenv("SAM_NAV_PIPE_LOG")) std::fputs(line, stderr);

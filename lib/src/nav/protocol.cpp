@@ -176,6 +176,21 @@ std::optional<Frame> FrameDecoder::next() {
             const auto version = get<std::uint16_t>(p + 4);
             const auto columns = get<std::uint16_t>(p + 6);
             const std::size_t size = header_size + 4u * columns + 4u;
+            // Where a frame of this size would end, another frame (binary or JSON) or the end.
+            auto plausible_end = [&](std::size_t after) {
+                return after == m_buffer.size() || m_buffer[after] == '{' || m_buffer[after] == '\n' ||
+                       m_buffer.compare(after, 4, magic, std::min<std::size_t>(4, m_buffer.size() - after)) == 0;
+            };
+            if (version != binary_frame_version && columns > 0 && columns <= max_columns) {
+                // Only the version is wrong: with a sane column count the frame's size is known,
+                // so a JSON frame right after it (no magic to resync on) is kept.
+                if (avail < size) return std::nullopt;
+                if (plausible_end(m_pos + size)) {
+                    warn("binary frame with version " + std::to_string(version) + " (skipped)");
+                    m_pos += size;
+                    continue;
+                }
+            }
             if (version != binary_frame_version || columns == 0 || columns > max_columns) {
                 warn("binary frame with version " + std::to_string(version) + " and " + std::to_string(columns) +
                      " columns (skipped to the next frame)");
@@ -192,9 +207,7 @@ std::optional<Frame> FrameDecoder::next() {
                 // A damaged payload leaves the size right: resume after it when a frame (binary
                 // or JSON) starts there, else at the next binary frame.
                 const std::size_t after = m_pos + size;
-                const bool plausible = after == m_buffer.size() || m_buffer[after] == '{' || m_buffer[after] == '\n' ||
-                                       m_buffer.compare(after, 4, magic, std::min<std::size_t>(4, m_buffer.size() - after)) == 0;
-                if (plausible) {
+                if (plausible_end(after)) {
                     m_pos = after;
                     continue;
                 }
