@@ -195,13 +195,20 @@ TEST(EdgeTrain, NodeNoiseKeepsTheCentreAndRemapsItsEdges) {
     const std::vector<NodePoint> clean = {{0, 0, false}, {50, 0, false}, {100, 0, true}, {50, 50, false}};
     const std::vector<std::pair<int, int>> clean_out = {{0, 1}, {2, 4}, {3, 0}};
     AugmentOptions a;
+    // perturb_nodes on copies of the clean map, centre node 1.
+    std::vector<NodePoint> nodes;
+    std::vector<std::pair<int, int>> out;
+    int v = 1;
+    auto perturb = [&](std::uint64_t seed) {
+        nodes = clean;
+        out = clean_out;
+        v = 1;
+        std::mt19937_64 rng(seed);
+        perturb_nodes(nodes, out, v, rng, a);
+    };
     {
         // No noise: unchanged.
-        auto nodes = clean;
-        auto out = clean_out;
-        int v = 1;
-        std::mt19937_64 rng(3);
-        perturb_nodes(nodes, out, v, rng, a);
+        perturb(3);
         ASSERT_EQ(nodes.size(), clean.size());
         EXPECT_EQ(v, 1);
         EXPECT_EQ(out, clean_out);
@@ -210,11 +217,7 @@ TEST(EdgeTrain, NodeNoiseKeepsTheCentreAndRemapsItsEdges) {
     {
         // Every changepoint but the centre dropped: the destination stays, with its edge.
         a.node_drop = 1.0;
-        auto nodes = clean;
-        auto out = clean_out;
-        int v = 1;
-        std::mt19937_64 rng(3);
-        perturb_nodes(nodes, out, v, rng, a);
+        perturb(3);
         ASSERT_EQ(nodes.size(), 2u);
         EXPECT_EQ(v, 0);
         EXPECT_EQ(nodes[1].x, 100);
@@ -230,11 +233,7 @@ TEST(EdgeTrain, NodeNoiseKeepsTheCentreAndRemapsItsEdges) {
         a.node_jitter = 2.0;
         a.spurious_min = 15;
         a.spurious_max = 40;
-        auto nodes = clean;
-        auto out = clean_out;
-        int v = 1;
-        std::mt19937_64 rng(5);
-        perturb_nodes(nodes, out, v, rng, a);
+        perturb(5);
         ASSERT_EQ(nodes.size(), 7u);  // 3 changepoints x 2 + 1 destination
         EXPECT_EQ(v, 2);              // 0, its spurious twin, then the centre
         int destinations = 0;

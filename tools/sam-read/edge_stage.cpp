@@ -79,17 +79,12 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
         ro.drop_isolated = false;
     }
     edges::FreeSpace space;
-    std::size_t nodes_on_ink = 0;
-    bool ink_is_path = false;
+    std::size_t on_ink = 0;
     if (ro.max_detour > 0) {
         space = edges::FreeSpace(image, ro.space);
-        // Walls are ink and nodes sit between them; where most nodes lie on ink, the drawing's
-        // lines are the paths themselves (a line sketch of routes) and free space says nothing.
-        for (auto v : sam.nodes())
-            if (space.blocked({sam.node(v).x, sam.node(v).y})) ++nodes_on_ink;
-        ink_is_path = sam.num_nodes() > 0 && 2 * nodes_on_ink > sam.num_nodes();
-        if (ink_is_path) {
-            cli::log(1, std::to_string(nodes_on_ink) + " of " + std::to_string(sam.num_nodes()) +
+        on_ink = edges::nodes_on_ink(space, sam);
+        if (2 * on_ink > sam.num_nodes()) {
+            cli::log(1, std::to_string(on_ink) + " of " + std::to_string(sam.num_nodes()) +
                             " nodes lie on ink: its lines look like paths, not walls, so no free-space check");
         } else {
             po.free_space = &space;
@@ -119,7 +114,7 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
                        {"removed_by_constraint", st.removed},
                        {"refine",
                         {{"max_detour", ro.max_detour},
-                         {"nodes_on_ink", nodes_on_ink},
+                         {"nodes_on_ink", on_ink},
                          {"free_space_checked", po.free_space != nullptr},
                          {"ink_threshold", ro.space.ink_threshold},
                          {"blocked", st.blocked},

@@ -12,6 +12,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "sam/graph/geometry.hpp"
+
 namespace sam::edges {
 
 FreeSpace::FreeSpace(const cv::Mat& bgr, const FreeSpaceOptions& o) : m_cell(o.cell_px), m_snap(o.snap_px) {
@@ -143,6 +145,13 @@ double FreeSpace::detour(cv::Point2d a, cv::Point2d b, double max_ratio) const {
     return std::max(1.0, len / straight);
 }
 
+std::size_t nodes_on_ink(const FreeSpace& space, const Sam& sam) {
+    std::size_t n = 0;
+    for (auto v : sam.nodes())
+        if (space.blocked({sam.node(v).x, sam.node(v).y})) ++n;
+    return n;
+}
+
 RefineOptions refine_defaults(std::string_view map_type) {
     RefineOptions o;
     if (map_type == "satellite") {
@@ -162,35 +171,22 @@ std::size_t correct_turn_sides(Sam& sam, double side_threshold) {
     auto& g = sam.graph();
     std::size_t changed = 0;
     for (auto u : sam.nodes()) {
-        // Heading of slot s: its go-forward edges, and the reversed go-forward edges of the other
-        // slot (the two slots are opposite orientations through the node).
-        double hx[2] = {0, 0}, hy[2] = {0, 0};
         const auto& p = sam.node(u);
-        auto direction = [&](NodeId v) {
-            const double dx = sam.node(v).x - p.x, dy = sam.node(v).y - p.y;
-            const double len = std::hypot(dx, dy);
-            return len > 0 ? std::make_pair(dx / len, dy / len) : std::make_pair(0.0, 0.0);
-        };
-        for (auto e : boost::make_iterator_range(boost::out_edges(u, g))) {
-            const auto& ep = sam.edge(e);
-            if (ep.behaviour != fwd || ep.slot < 0 || ep.slot > 1) continue;
-            const auto [dx, dy] = direction(sam.target(e));
-            hx[ep.slot] += dx;
-            hy[ep.slot] += dy;
-            hx[1 - ep.slot] -= dx;
-            hy[1 - ep.slot] -= dy;
-        }
         std::vector<EdgeId> out;
         for (auto e : boost::make_iterator_range(boost::out_edges(u, g))) out.push_back(e);
         for (auto e : out) {
             auto& ep = sam.edge(e);
             if ((ep.behaviour != left && ep.behaviour != right) || ep.slot < 0 || ep.slot > 1) continue;
-            const double hl = std::hypot(hx[ep.slot], hy[ep.slot]);
-            if (hl < 1e-9) continue;
-            const double ux = hx[ep.slot] / hl, uy = hy[ep.slot] / hl;
-            const auto [dx, dy] = direction(sam.target(e));
-            // Image y points down: left of heading (ux, uy) on screen is (uy, -ux).
-            const double side = dx * uy - dy * ux;
+            // The slot's heading from its go-forward edge, else the other slot's reversed (turns
+            // are relabelled only, so the headings stay what they were).
+            const auto h = slot_heading(sam, u, ep.slot, fwd, 1 - ep.slot);
+            if (!h) continue;
+            const auto& q = sam.node(sam.target(e));
+            const double len = std::hypot(q.x - p.x, q.y - p.y);
+            if (len <= 0) continue;
+            const double dx = (q.x - p.x) / len, dy = (q.y - p.y) / len;
+            // Image y points down: left of heading (hx, hy) on screen is (hy, -hx).
+            const double side = dx * h->dy - dy * h->dx;
             int want = ep.behaviour;
             if (side > side_threshold) want = left;
             if (side < -side_threshold) want = right;

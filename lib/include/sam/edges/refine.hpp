@@ -55,7 +55,7 @@ struct RefineOptions {
     double max_detour = 2.0;
     FreeSpaceOptions space;
     // Swap turn-left and turn-right where the edge lies clearly on the other side of its slot's
-    // heading (the heading from the node's go-forward edges): |sin| of the angle above this.
+    // heading (sam::slot_heading: from the node's go-forward edges): |sin| of the angle above this.
     // Off by default: measured end to end it is neutral (sketch validation C F1 +.003 / -.006,
     // satellite +.012 / -.009): the networks rarely mix up the two sides.
     bool turn_sides = false;
@@ -64,6 +64,11 @@ struct RefineOptions {
     // switch behaviour); only for predicted nodes, never for given ones.
     bool drop_isolated = true;
 };
+
+// Nodes of sam whose position is blocked. Walls are ink and nodes sit between them: where most
+// nodes lie on ink, the drawing's lines are the paths themselves (a line sketch of routes) and
+// free space says nothing about the edges.
+std::size_t nodes_on_ink(const FreeSpace& space, const Sam& sam);
 
 // Defaults per map type (measured end to end on validation maps, eval/README.md): sketches ink
 // below grey 100; floor-plans below 50 (door swings, stair hatching and labels are lighter than
