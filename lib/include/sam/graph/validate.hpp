@@ -15,6 +15,8 @@ struct ValidationIssue {
     std::string code;     // stable machine-readable code, e.g. "duplicate-behaviour"
     std::string where;    // "node n3", "edge e7 (n3 -> n4)"
     std::string message;  // human-readable detail
+    std::vector<std::string> nodes;  // ids of the nodes it concerns (an edge's: source, target)
+    std::string edge;                // the edge's id, for edge issues
 };
 
 struct ValidationOptions {
