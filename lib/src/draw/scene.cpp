@@ -217,7 +217,7 @@ std::string render_svg(const Scene& scene) {
         << "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" version=\"1.1\" width=\""
         << scene.width << "\" height=\"" << scene.height << "\" viewBox=\"0 0 " << scene.width << " " << scene.height << "\">\n";
     if (scene.background.empty()) {
-        out << "<rect width=\"" << scene.width << "\" height=\"" << scene.height << "\" fill=\"#ffffff\"/>\n";
+        if (!scene.transparent) out << "<rect width=\"" << scene.width << "\" height=\"" << scene.height << "\" fill=\"#ffffff\"/>\n";
     } else {
         std::vector<unsigned char> png;
         cv::imencode(".png", scene.background, png);

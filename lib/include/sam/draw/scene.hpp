@@ -75,6 +75,7 @@ struct Scene {
     int width = 0;         // output size, px
     int height = 0;
     cv::Mat background;    // 8-bit BGR, drawn stretched to width x height; may be empty (white)
+    bool transparent = false;  // SVG only: with no background, leave the canvas transparent (overlays)
     std::vector<Shape> shapes;  // in painting order
 
     void add(Shape s) { shapes.push_back(std::move(s)); }
