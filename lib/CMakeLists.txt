@@ -3,7 +3,7 @@
 set(SAM_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # nav (planner, localisation inference, runtime) and sim (the navigation simulator) need no
 # LibTorch: the GLN runs from exported weights, so sam-nav starts fast and stays small.
-set(SAM_STAGES graph io cli eval draw synth osm nav sim)
+set(SAM_STAGES graph io cli eval draw synth osm edit nav sim)
 if(SAM_WITH_TORCH)
   list(APPEND SAM_STAGES nn nodes edges train)
 endif()

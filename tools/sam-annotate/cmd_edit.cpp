@@ -1,12 +1,21 @@
-// sam-annotate edit: scripted edits of a SAM (for fixing annotations from a Makefile).
+// sam-annotate edit: scripted edits of a SAM (for fixing annotations from a Makefile), or with
+// --serve the browser editor over the map (docs/editor.md).
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "command.hpp"
 #include "sam/cli/runner.hpp"
+#include "sam/edit/server.hpp"
+#include "sam/edit/session.hpp"
 #include "sam/error.hpp"
 #include "sam/graph/ops.hpp"
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
 
 namespace sam::annotate {
 namespace {
@@ -17,10 +26,26 @@ public:
     const char* description() const override {
         return "Edit a SAM: remove/add/move nodes, remove/add/relabel edges, add missing reverse edges.\n"
                "Edits apply in this order: remove-edge, remove-node, add-node, move, set-kind, add-edge,\n"
-               "set-behaviour, bidirectional. Node ids must not contain ':', '=' or ','.";
+               "set-behaviour, bidirectional. Node ids must not contain ':', '=' or ','.\n"
+               "With --serve: sam-annotate edit MAP [SAM] --serve -o OUT starts the browser editor over the map\n"
+               "(from nothing, an annotation or a sam-read prediction), prints its address on stdout and serves\n"
+               "until Ctrl-C or Quit; unsaved changes are then kept in OUT's stem + .unsaved.graphml (docs/editor.md).";
     }
     void setup(CLI::App& app) override {
-        app.add_option("sam", m_input, "SAM GraphML ('-' = stdin)")->required();
+        m_app = &app;
+        app.add_option("inputs", m_inputs, "SAM GraphML ('-' = stdin); with --serve: MAP [SAM]")->required()->expected(1, 2);
+        app.add_flag("--serve", m_serve, "Edit in the browser: serve the editor on a local port");
+        app.add_option("--host", m_host, "With --serve: address to bind (other than 127.0.0.1 exposes the editor; the token still guards it)")
+            ->capture_default_str();
+        app.add_option("--port", m_port, "With --serve: port (0 = any free one)")->capture_default_str()->check(CLI::Range(0, 65535));
+        app.add_option("--format", m_format, "With --serve: what Save writes, graphml or reference (the paper's JSON)")
+            ->check(CLI::IsMember({"graphml", "reference"}))
+            ->capture_default_str();
+        app.add_option("--type", m_type, "With --serve and no SAM: the map type recorded (sketch, floorplan, satellite)")
+            ->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
+        app.add_option("--line-scale", m_line_scale, "With --serve: thicker (> 1) or thinner (< 1) lines, as sam-annotate draw")
+            ->check(CLI::Range(0.05, 10.0))
+            ->capture_default_str();
         app.add_option("--remove-edge", m_remove_edge, "SRC:DST  remove the edge SRC -> DST");
         app.add_option("--remove-node", m_remove_node, "ID  remove a node and its edges");
         app.add_option("--add-node", m_add_node, "ID=KIND,X,Y  add a node (kind changepoint|destination)");
@@ -32,6 +57,11 @@ public:
         m_out.add(app, "Output GraphML");
     }
     int run() override {
+        if (m_serve) return serve();
+        if (m_inputs.size() != 1) throw UsageError("edit takes one SAM (MAP [SAM] only with --serve)");
+        for (const auto* o : {"--host", "--port", "--format", "--type", "--line-scale"})
+            if (m_app->count(o) > 0) throw UsageError(std::string(o) + " needs --serve");
+        m_input = m_inputs[0];
         const std::string file = io::display_name(m_input);
         Sam sam = io::read_graphml(m_input);
         auto node = [&](const std::string& id) {
@@ -133,11 +163,102 @@ public:
     }
 
 private:
+    int serve();
+
+    CLI::App* m_app = nullptr;
+    std::vector<std::string> m_inputs;
+    bool m_serve = false;
+    std::string m_host = "127.0.0.1", m_format = "graphml", m_type;
+    int m_port = 0;
+    double m_line_scale = 1.0;
     std::string m_input;
     std::vector<std::string> m_remove_edge, m_remove_node, m_add_node, m_move, m_set_kind, m_add_edge, m_set_behaviour;
     bool m_bidirectional = false;
     OutputOptions m_out;
 };
+
+volatile std::sig_atomic_t g_signal = 0;
+
+// Where unsaved work goes when the editor stops: OUT's stem + ".unsaved.graphml" beside it.
+std::string unsaved_path(const std::string& output) {
+    const std::filesystem::path p(output);
+    return (p.parent_path() / (p.stem().string() + ".unsaved.graphml")).string();
+}
+
+int EditCommand::serve() {
+    if (!m_add_node.empty() || !m_remove_node.empty() || !m_remove_edge.empty() || !m_move.empty() || !m_set_kind.empty() ||
+        !m_add_edge.empty() || !m_set_behaviour.empty() || m_bidirectional)
+        throw UsageError("--serve edits in the browser; the scripted edit options need a run without it");
+    if (m_out.output == "-") throw UsageError("--serve needs -o OUT.graphml: the editor saves to a file, not to stdout");
+    const std::string map_path = m_inputs[0];
+    if (map_path == "-") throw UsageError("--serve needs the map as a file, not '-'");
+    Sam start;
+    bool same_file = false;
+    if (m_inputs.size() == 2) {
+        if (m_inputs[1] == "-") throw UsageError("--serve needs the SAM as a file, not '-'");
+        if (!m_type.empty()) throw UsageError("--type is for starting from nothing; the SAM records its map type");
+        start = io::read_graphml(m_inputs[1]);
+        std::error_code ec;
+        same_file = std::filesystem::equivalent(m_inputs[1], m_out.output, ec);
+    } else {
+        start.props().map_type = m_type;
+    }
+    edit::SessionOptions so;
+    so.map_name = map_path;
+    so.output = m_out.output;
+    so.format = m_format == "reference" ? edit::SaveFormat::reference : edit::SaveFormat::graphml;
+    so.overwrite = m_out.overwrite || same_file;
+    so.line_scale = m_line_scale;
+    cv::Mat map = io::read_image(map_path);
+    std::unique_ptr<edit::Session> session;
+    try {
+        session = std::make_unique<edit::Session>(std::move(map), std::move(start), so);
+    } catch (const edit::EditError& e) {
+        // Start-up faults are the command line's: a size mismatch names the files.
+        throw Error(e.what());
+    }
+
+    // A signal (in whichever thread it lands) only sets a flag; a watcher thread sees it and
+    // stops the server, and the main thread then keeps any unsaved work.
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = [](int sig) { g_signal = sig; };
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+
+    edit::ServeOptions opt;
+    opt.host = m_host;
+    opt.port = m_port;
+    edit::Server server(*session, opt, [](const std::string& m) { cli::log(0, m); });
+    server.bind();
+    std::cout << server.url() << std::endl;
+    cli::log(0, "editing " + map_path + (m_inputs.size() == 2 ? " with " + m_inputs[1] : std::string(" from nothing")) +
+                    "; Save writes " + m_out.output + ". Open the address above; Ctrl-C (or Quit) stops.");
+    std::atomic<bool> done{false};
+    std::thread watcher([&] {
+        while (!done) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            if (const int sig = g_signal; sig != 0) {
+                cli::log(0, std::string("stopping (") + (sig == SIGINT ? "interrupt" : sig == SIGTERM ? "terminate" : "hang-up") + ")");
+                server.stop();
+                break;
+            }
+        }
+    });
+    server.run();
+    done = true;
+    watcher.join();
+    if (session->dirty()) {
+        const std::string keep = unsaved_path(m_out.output);
+        Sam out = session->sam();
+        out.props().provenance.tool = "sam-annotate edit --serve (unsaved)";
+        io::write_graphml(out, keep, true);
+        cli::log(0, "unsaved changes kept in " + keep + "; resume with: sam-annotate edit " + map_path + " " + keep +
+                        " --serve -o " + m_out.output + " --overwrite");
+    }
+    return cli::exit_ok;
+}
 
 }  // namespace
 
