@@ -302,8 +302,12 @@ TEST_F(SessionTest, AnExistingOutputNeedsOverwriteAndIsTheBaseline) {
     SessionOptions o;
     o.overwrite = true;
     auto s = make({}, o);
+    EXPECT_FALSE(s.state()["written"]);  // the output is some other file, not this document
     s.apply(op({{"op", "add-node"}, {"kind", "changepoint"}, {"x", 10}, {"y", 10}}));
     EXPECT_NO_THROW(s.save());  // the file as it was at start is what may be replaced
+    EXPECT_TRUE(s.state()["written"]);
+    o.start_is_output = true;  // editing a file in place: it holds the document from the start
+    EXPECT_TRUE(make({}, o).state()["written"]);
 }
 
 TEST_F(SessionTest, SavesTheReferenceFormat) {

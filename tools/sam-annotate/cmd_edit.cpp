@@ -208,6 +208,7 @@ int EditCommand::serve() {
     so.output = m_out.output;
     so.format = m_format == "reference" ? edit::SaveFormat::reference : edit::SaveFormat::graphml;
     so.overwrite = m_out.overwrite || same_file;
+    so.start_is_output = same_file;
     so.line_scale = m_line_scale;
     cv::Mat map = io::read_image(map_path);
     std::unique_ptr<edit::Session> session;

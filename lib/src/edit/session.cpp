@@ -265,6 +265,7 @@ Session::Session(cv::Mat map, Sam start, SessionOptions options) : m_map(std::mo
     if (p.image.empty()) p.image = std::filesystem::path(m_opt.map_name).filename().string();
     m_disk = disk_content();
     if (m_disk && !m_opt.overwrite) throw EditError(m_opt.output + ": exists; give --overwrite to replace it when saving");
+    m_written = m_opt.start_is_output && m_disk.has_value();
 }
 
 std::optional<std::string> Session::disk_content() const {
@@ -320,6 +321,7 @@ nlohmann::json Session::state() const {
     s["redo"] = m_redo.size();
     s["revision"] = m_revision;
     s["dirty"] = dirty();
+    s["written"] = m_written;
     s["arm_distance"] = usual_arm_distance(m_doc);
     return s;
 }
@@ -476,6 +478,7 @@ std::size_t Session::save(bool force) {
     io::write_all(m_opt.output, text, true);
     m_disk = text;
     m_saved_revision = m_revision;
+    m_written = true;
     return text.size();
 }
 

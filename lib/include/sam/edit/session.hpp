@@ -40,6 +40,7 @@ struct SessionOptions {
     std::string output;       // the file save writes (never "-")
     SaveFormat format = SaveFormat::graphml;
     bool overwrite = false;   // the output may exist already at start (else EditError at start)
+    bool start_is_output = false;  // the SAM started from is the output file (editing in place)
     std::size_t history = 500;  // undo steps kept
     double line_scale = 1.0;  // as sam-annotate draw --line-scale
 };
@@ -80,7 +81,8 @@ public:
     bool dirty() const { return m_revision != m_saved_revision; }
 
     // The whole state for the page: map size and type, behaviours, nodes, edges, validator
-    // issues, undo/redo counts, revision, dirty, output name, the usual arm distance.
+    // issues, undo/redo counts, revision, dirty, written (the output holds the document as of
+    // the last save, or is the SAM started from), output name, the usual arm distance.
     nlohmann::json state() const;
 
     // Applies {"ops": [op, ...], "rev": N (optional)} as one undo step and returns
@@ -124,6 +126,7 @@ private:
     std::deque<Sam> m_undo, m_redo;
     std::uint64_t m_revision = 0, m_saved_revision = 0;
     std::optional<std::string> m_disk;  // the output as loaded or last saved
+    bool m_written = false;  // the output holds this session's document as of m_saved_revision
 };
 
 }  // namespace sam::edit

@@ -65,7 +65,7 @@
   function showStatus() {
     if (!st) return;
     statusEl.className = st.dirty ? "dirty" : "";
-    statusEl.textContent = (st.dirty ? "unsaved changes" : "saved") + " \u2014 " + st.output + " \u2014 " +
+    statusEl.textContent = (st.dirty ? "unsaved changes" : st.written ? "saved" : "no changes yet, not saved") + " \u2014 " + st.output + " \u2014 " +
       st.nodes.length + " nodes, " + st.edges.length + " edges";
   }
 
