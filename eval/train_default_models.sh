@@ -80,8 +80,13 @@ edge() {  # TYPE NAME ARGS...
 #               tuned on its training maps TuasSouth1, 2 (shipped): .789/.571
 node sketch sketch_node.pt --finetune-steps 15000 --route-negatives 0.15 --views 4 \
     --data "$REF/hand_drawn" --exclude COM2_L3 ICUBE_L3 --data "$WORK/sketch-train80" --val "$WORK/sketch-val" &
-node floorplan floorplan_node.pt --finetune-steps 36000 --route-negatives 0 --views 8 \
-    --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
+# Session 6: beta_cp then set to 0.90, the whole read's (C) F1 optimum on floorplan-val (.447
+# against .427 at the node-F1 optimum 0.95; eval/README.md).
+node floorplan floorplan_node.raw.pt --finetune-steps 36000 --route-negatives 0 --views 8 \
+    --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &&
+    "$train" tune "$OUT/floorplan_node.raw.pt" --threshold 0.9 --threads 1 --val "$WORK/floorplan-val" \
+        --chosen-by "end-to-end (C) F1 of the whole read on floorplan-val (seeds 100000-100009): .447 at 0.90 against .427 at 0.95 (eval/README.md)" \
+        -o "$OUT/floorplan_node.pt" --overwrite 2>> "$OUT/floorplan_node.raw.pt.log" &
 wait
 node satellite satellite_node.raw.pt --finetune-steps 5000 --route-negatives 0 --data "$REF/satmap" --exclude TuasSouth3 &&
     "$train" tune "$OUT/satellite_node.raw.pt" --views 2 --threads 1 --val "$REF/satmap" --val-maps TuasSouth1 TuasSouth2 \

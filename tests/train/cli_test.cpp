@@ -62,6 +62,20 @@ TEST_F(SamTrainExport, TuneKeepsTheWeightsAndStoresViews) {
     EXPECT_EQ(c.params.views, 1);
     EXPECT_FALSE(c.card["validation"]["tuned"].get<bool>());
     EXPECT_EQ(c.card["previous_validation"]["views"], 4);
+    // --threshold / --cluster-radius set the parameters (chosen by another criterion), record
+    // how, and only validate at them.
+    ASSERT_EQ(run("tune " + d + "/t.pt --val " + d + "/maps --threshold 0.77 --cluster-radius 9 --chosen-by 'whole read' --threads 1 -o " +
+                  d + "/s.pt"),
+              0)
+        << err();
+    auto e = sam::nodes::NodeModel::load(d + "/s.pt");
+    EXPECT_EQ(e.params.threshold, 0.77);
+    EXPECT_EQ(e.params.cluster_radius, 9);
+    EXPECT_EQ(e.card["validation"]["threshold"].get<double>(), 0.77);
+    EXPECT_FALSE(e.card["validation"]["tuned"].get<bool>());
+    EXPECT_EQ(e.card["parameters_chosen"]["by"], "whole read");
+    EXPECT_EQ(run("tune " + d + "/t.pt --val " + d + "/maps --chosen-by x -o " + d + "/y.pt"), 2);  // nothing chosen
+    EXPECT_EQ(run("tune " + d + "/t.pt --val " + d + "/maps --threshold 1.5 -o " + d + "/y.pt"), 2);
 }
 
 TEST_F(SamTrainExport, ErrorsAndUsage) {

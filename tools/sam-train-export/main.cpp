@@ -139,9 +139,16 @@ struct TuneCommand {
     int views = 0;
     int threads = 2;
     bool tune = true;
+    double threshold = -1, cluster_radius = -1;
+    std::string chosen_by;
 
     void setup(CLI::App& app) {
         app.add_option("model", model_path, "Node model file to re-tune")->required();
+        app.add_option("--threshold", threshold, "Set beta_cp instead of tuning it (then only validated; e.g. chosen for the whole read)")
+            ->check(CLI::Range(0.0, 1.0));
+        app.add_option("--cluster-radius", cluster_radius, "Set the cluster radius (native px) instead of tuning it")
+            ->check(CLI::Range(0.5, 1000.0));
+        app.add_option("--chosen-by", chosen_by, "With --threshold/--cluster-radius: how they were chosen (recorded in the card)");
         app.add_option("--val", val, "Maps to tune on: reference-layout directory or .csv/.json manifest (repeatable)")->required();
         app.add_option("--val-maps", val_names, "Only these maps of --val");
         app.add_option("-o,--output", output, "Model file to write")->required();
@@ -162,7 +169,18 @@ struct TuneCommand {
         if (vmaps.empty()) throw UsageError("no maps to tune on");
         if (views > 0) model.params.views = views;
         if (model.card.contains("validation")) model.card["previous_validation"] = model.card["validation"];
-        validate(model, vmaps, tune);
+        const bool given = threshold >= 0 || cluster_radius >= 0;
+        if (!given && !chosen_by.empty()) throw UsageError("--chosen-by goes with --threshold or --cluster-radius");
+        if (given) {
+            // Values chosen by another criterion than the node F1 tune optimises (for instance the
+            // whole read's edge F1): set, recorded with how they were chosen, and only validated.
+            if (threshold >= 0) model.params.threshold = threshold;
+            if (cluster_radius >= 0) model.params.cluster_radius = cluster_radius;
+            model.card["parameters_chosen"] = {{"threshold", model.params.threshold},
+                                               {"cluster_radius", model.params.cluster_radius},
+                                               {"by", chosen_by.empty() ? std::string("given to sam-train-export tune") : chosen_by}};
+        }
+        validate(model, vmaps, tune && !given);
         model.card["tool"] = std::string("sam-train-export tune ") + cli::version();
         model.save(output, overwrite);
         return cli::exit_ok;
