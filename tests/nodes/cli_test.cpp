@@ -88,3 +88,37 @@ TEST_F(SamRead, ErrorsAndUsage) {
     EXPECT_EQ(run("--bogus"), 2);
     EXPECT_EQ(run("--help > /dev/null"), 0);
 }
+
+// --scale reads a resampled map and hands the SAM back in the input's own pixels: a map drawn
+// at twice the size, read at --scale 0.5, gives the original map's nodes, doubled.
+TEST_F(SamRead, ScaleReadsAResampledMapInItsOwnPixels) {
+    const auto d = dir.string();
+    const cv::Mat map = sam::io::read_image(d + "/map.png");
+    cv::Mat big;
+    cv::resize(map, big, {}, 2.0, 2.0, cv::INTER_NEAREST);  // INTER_AREA at 0.5 gives the map back exactly
+    sam::io::write_image(big, d + "/big.png");
+    std::ofstream(d + "/dest2.txt") << "20.5 20.5\n";  // the original's (10, 10) in the big map's pixels (centres)
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt --destinations " + d + "/dest.txt " + d + "/map.png -o " + d + "/a.graphml"), 0);
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt --scale 0.5 --destinations " + d + "/dest2.txt " + d + "/big.png -o " + d +
+                  "/b.graphml"),
+              0);
+    const sam::Sam a = sam::io::read_graphml(d + "/a.graphml");
+    const sam::Sam b = sam::io::read_graphml(d + "/b.graphml");
+    EXPECT_EQ(b.props().image_width, 180);
+    EXPECT_EQ(b.props().image_height, 120);
+    EXPECT_NE(b.props().provenance.parameters.find("\"scale\":0.5"), std::string::npos);
+    ASSERT_EQ(a.num_nodes(), b.num_nodes());
+    ASSERT_GT(a.count(sam::NodeKind::changepoint), 0u);
+    auto ia = a.nodes().begin();
+    for (auto v : b.nodes()) {
+        const auto& na = a.node(*ia++);
+        EXPECT_EQ(b.node(v).kind, na.kind);
+        EXPECT_NEAR(b.node(v).x, (na.x + 0.5) * 2 - 0.5, 1e-6);
+        EXPECT_NEAR(b.node(v).y, (na.y + 0.5) * 2 - 0.5, 1e-6);
+    }
+    EXPECT_EQ(run("--model " + d + "/m.pt --scale 0 " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--model " + d + "/m.pt --scale 17 " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --scale 2 --scores " + d + "/s.png " + d + "/map.png"), 2);
+    EXPECT_EQ(run("--model " + d + "/m.pt --scale 0.1 " + d + "/map.png -o " + d + "/tiny.graphml"), 1);  // 9 x 6 px
+    EXPECT_FALSE(fs::exists(dir / "tiny.graphml"));
+}

@@ -7,16 +7,19 @@
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "sam/cli/runner.hpp"
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
+#include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/nn/runtime.hpp"
 #include "sam/nodes/predict.hpp"
+#include <opencv2/imgproc.hpp>
 
 #include "edge_stage.hpp"
 
@@ -38,11 +41,22 @@ struct ReadOptions {
     bool overwrite = false;
     bool per_patch = false;
     int threads = 2;
+    double scale = 1.0;  // the map is resampled by this before it is read; outputs in its own pixels
     sam::nodes::NodeOptions nodes;
     sam::read::EdgeStageOptions edges;
     // nodes.refine stays at 2, the shift-and-stitch passes per axis that sam-train-export tunes
     // the threshold and cluster radius with: another value moves the score field under them.
 };
+
+// --scale: a pixel position of the input map in the resampled map, and back. cv::resize maps
+// pixel centres, so the half-pixel offsets keep the two exactly inverse.
+cv::Point2d to_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) * f - 0.5, (p.y + 0.5) * f - 0.5}; }
+cv::Point2d from_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) / f - 0.5, (p.y + 0.5) / f - 0.5}; }
+std::string scale_text(double f) {
+    std::ostringstream s;
+    s << f;
+    return s.str();
+}
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
 sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params) {
@@ -53,6 +67,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
     std::vector<cv::Point2d> destinations;
     if (!o.destinations.empty()) destinations = nodes::read_destinations(o.destinations);
+    for (auto& d : destinations) d = to_scaled(d, o.scale);
     nodes::ScoreGrid grid;
     const auto cps = nodes::predict_changepoints(image, model, no, &grid);
     if (!o.scores.empty()) {
@@ -90,14 +105,30 @@ int run(const ReadOptions& o) {
         throw UsageError("--scores writes PNG: give a .png file name");
     // Checked before the (slow) stages run: a bad extension must not cost a whole read.
     const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
+    if (!(o.scale > 0.0 && o.scale <= 16.0)) throw UsageError("--scale must be in (0, 16]");
+    if (!o.scores.empty() && o.scale != 1.0) throw UsageError("--scores draws the resampled map's score grid: not with --scale");
     nn::set_threads(o.threads);
-    const cv::Mat image = io::read_image(o.input);
+    const cv::Mat original = io::read_image(o.input);
+    cv::Mat image = original;
+    if (o.scale != 1.0) {
+        const cv::Size size(static_cast<int>(std::lround(original.cols * o.scale)), static_cast<int>(std::lround(original.rows * o.scale)));
+        if (size.width < 32 || size.height < 32)
+            throw Error(io::display_name(o.input) + ": " + std::to_string(original.cols) + " x " + std::to_string(original.rows) +
+                        " at --scale " + scale_text(o.scale) + " is under 32 px a side");
+        cv::resize(original, image, size, 0, 0, o.scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+        cli::log(1, "resampled to " + std::to_string(size.width) + " x " + std::to_string(size.height));
+    }
     nlohmann::json params;
     Sam sam;
     std::string map_type = o.type;
     if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
         if (map_type.empty()) map_type = sam.props().map_type;
+        for (auto v : sam.nodes()) {
+            const auto p = to_scaled({sam.node(v).x, sam.node(v).y}, o.scale);
+            sam.node(v).x = p.x;
+            sam.node(v).y = p.y;
+        }
         sam.props().image_width = image.cols;
         sam.props().image_height = image.rows;
     } else {
@@ -106,6 +137,17 @@ int run(const ReadOptions& o) {
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
     if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params);
+    if (o.scale != 1.0) {
+        // Back to the input's pixels: the SAM belongs to the map the user gave.
+        for (auto v : sam.nodes()) {
+            const auto p = from_scaled({sam.node(v).x, sam.node(v).y}, o.scale);
+            sam.node(v).x = p.x;
+            sam.node(v).y = p.y;
+        }
+        sam.props().image_width = original.cols;
+        sam.props().image_height = original.rows;
+        params["scale"] = o.scale;
+    }
     if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();
     sam.props().provenance.tool = "sam-read";
     sam.props().provenance.version = cli::version();
@@ -115,7 +157,7 @@ int run(const ReadOptions& o) {
     if (!o.draw.empty()) {
         draw::DrawOptions dopt;
         dopt.title = o.input == "-" ? std::string("sam-read") : std::filesystem::path(o.input).filename().string();
-        draw::write_scene(draw::sam_scene(image, sam, dopt), o.draw, draw_format, o.overwrite || o.draw == "-");
+        draw::write_scene(draw::sam_scene(original, sam, dopt), o.draw, draw_format, o.overwrite || o.draw == "-");
     }
     return cli::exit_ok;
 }
@@ -147,6 +189,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
+    app.add_option("--scale", o.scale,
+                   "Resample the map by this factor before reading it (a map drawn finer or coarser than the models' maps);\n"
+                   "the SAM stays in the map's own pixels")
+        ->capture_default_str();
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing output files");
