@@ -52,6 +52,14 @@ struct ReadOptions {
 // pixel centres, so the half-pixel offsets keep the two exactly inverse.
 cv::Point2d to_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) * f - 0.5, (p.y + 0.5) * f - 0.5}; }
 cv::Point2d from_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) / f - 0.5, (p.y + 0.5) / f - 0.5}; }
+template <class F>
+void move_nodes(sam::Sam& sam, F&& f) {
+    for (auto v : sam.nodes()) {
+        const cv::Point2d p = f(cv::Point2d(sam.node(v).x, sam.node(v).y));
+        sam.node(v).x = p.x;
+        sam.node(v).y = p.y;
+    }
+}
 std::string scale_text(double f) {
     std::ostringstream s;
     s << f;
@@ -124,11 +132,7 @@ int run(const ReadOptions& o) {
     if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
         if (map_type.empty()) map_type = sam.props().map_type;
-        for (auto v : sam.nodes()) {
-            const auto p = to_scaled({sam.node(v).x, sam.node(v).y}, o.scale);
-            sam.node(v).x = p.x;
-            sam.node(v).y = p.y;
-        }
+        move_nodes(sam, [&](cv::Point2d p) { return to_scaled(p, o.scale); });
         sam.props().image_width = image.cols;
         sam.props().image_height = image.rows;
     } else {
@@ -139,11 +143,7 @@ int run(const ReadOptions& o) {
     if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params);
     if (o.scale != 1.0) {
         // Back to the input's pixels: the SAM belongs to the map the user gave.
-        for (auto v : sam.nodes()) {
-            const auto p = from_scaled({sam.node(v).x, sam.node(v).y}, o.scale);
-            sam.node(v).x = p.x;
-            sam.node(v).y = p.y;
-        }
+        move_nodes(sam, [&](cv::Point2d p) { return from_scaled(p, o.scale); });
         sam.props().image_width = original.cols;
         sam.props().image_height = original.rows;
         params["scale"] = o.scale;

@@ -269,21 +269,6 @@ std::string fixed3(double v) {
     return buf;
 }
 
-// Short behaviour tags for wrong-behaviour labels: the first letter of the last word
-// ("turn-left" -> L), or the index when two behaviours would share a letter.
-std::vector<std::string> behaviour_tags(const BehaviourSet& set) {
-    std::vector<std::string> tags;
-    for (const auto& n : set.names()) {
-        const auto dash = n.find_last_of("-_ ");
-        const std::string word = dash == std::string::npos ? n : n.substr(dash + 1);
-        tags.push_back(std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(word.empty() ? '?' : word[0])))));
-    }
-    std::set<std::string> seen(tags.begin(), tags.end());
-    if (seen.size() != tags.size())
-        for (std::size_t i = 0; i < tags.size(); ++i) tags[i] = std::to_string(i);
-    return tags;
-}
-
 std::string tag(const std::vector<std::string>& tags, int b) {
     return b >= 0 && static_cast<std::size_t>(b) < tags.size() ? tags[static_cast<std::size_t>(b)] : "?";
 }
@@ -319,6 +304,20 @@ void add_labels(Scene& sc, const Sam& s, const Mapper& at, const Style& st) {
 }
 
 }  // namespace
+
+std::vector<std::string> behaviour_tags(const BehaviourSet& set) {
+    std::vector<std::string> tags;
+    for (const auto& n : set.names()) {
+        const auto dash = n.find_last_of("-_ ");
+        const std::string word = dash == std::string::npos ? n : n.substr(dash + 1);
+        tags.push_back(std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(word.empty() ? '?' : word[0])))));
+    }
+    std::set<std::string> seen(tags.begin(), tags.end());
+    if (seen.size() != tags.size())
+        for (std::size_t i = 0; i < tags.size(); ++i) tags[i] = std::to_string(i + 1);
+    return tags;
+}
+
 
 void DrawOptions::check() const {
     if (!(scale > 0.0 && scale <= 16.0)) throw UsageError("draw: --scale must be in (0, 16]");

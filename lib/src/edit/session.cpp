@@ -173,19 +173,6 @@ std::vector<std::string> add_junction(Sam& sam, double cx, double cy, const std:
     return created;
 }
 
-// Short key of each behaviour: the first letter of its last word, upper case ("turn-left" ->
-// "L"), or its index when two would share one (as sam-annotate draw labels them).
-std::vector<std::string> behaviour_keys(const BehaviourSet& set) {
-    std::vector<std::string> keys;
-    for (const auto& n : set.names()) {
-        const auto dash = n.find_last_of("-_ ");
-        const std::string word = dash == std::string::npos ? n : n.substr(dash + 1);
-        keys.emplace_back(1, static_cast<char>(std::toupper(static_cast<unsigned char>(word.empty() ? '?' : word[0]))));
-    }
-    if (std::set<std::string>(keys.begin(), keys.end()).size() != keys.size())
-        for (std::size_t i = 0; i < keys.size(); ++i) keys[i] = std::to_string(i + 1);
-    return keys;
-}
 
 }  // namespace
 
@@ -281,7 +268,7 @@ nlohmann::json Session::state() const {
     s["map"] = {{"name", m_opt.map_name}, {"width", m_map.cols}, {"height", m_map.rows}, {"type", p.map_type}};
     s["output"] = m_opt.output;
     s["format"] = m_opt.format == SaveFormat::reference ? "reference" : "graphml";
-    const auto keys = behaviour_keys(set);
+    const auto keys = draw::behaviour_tags(set);
     json bs = json::array();
     for (std::size_t b = 0; b < set.size(); ++b)
         bs.push_back({{"name", set.name(static_cast<int>(b))},

@@ -38,6 +38,11 @@ Color behaviour_color(const BehaviourSet& set, int b);
 // The SAM over the map (8-bit BGR). The scene is map size x scale.
 Scene sam_scene(const cv::Mat& map, const Sam& sam, const DrawOptions& options = {});
 
+// Short tags of a behaviour set, as the diff's wrong-behaviour labels and the editor's keys use
+// them: the first letter of each name's last word, upper case ("turn-left" -> "L"), or the
+// behaviours' numbers from 1 when two would share a letter (the editor's 0 key fits the view).
+std::vector<std::string> behaviour_tags(const BehaviourSet& set);
+
 // pred against gt over the map, from evaluation = eval::evaluate(pred, gt, ...): matched,
 // missed and spurious nodes and edges and wrong behaviours in distinct styles, with counts
 // and precision/recall in the legend. Missed items are drawn at their annotated positions,
