@@ -87,6 +87,19 @@ TEST_F(SamRead, ErrorsAndUsage) {
     EXPECT_EQ(run("--stage nodes --nodes-from " + d + "/out.graphml --model " + d + "/m.pt " + d + "/map.png"), 2);
     EXPECT_EQ(run("--bogus"), 2);
     EXPECT_EQ(run("--help > /dev/null"), 0);
+    // Option values out of their range are usage errors, not silently replaced or used as
+    // given (NaN passes CLI::Range, so every real-valued option uses cli::finite_range).
+    for (const char* bad : {"--grid-step -1", "--grid-step 0", "--threshold nan", "--threshold 1.5", "--threshold inf",
+                            "--cluster-radius -5", "--cluster-radius nan", "--refine -1", "--refine 3", "--threads 0",
+                            "--min-cluster-size 0", "--edge-threshold nan", "--edge-batch 0", "--max-detour -1",
+                            "--max-detour nan", "--ink-threshold 300", "--scale nan", "--scale -1", "--views 3"}) {
+        EXPECT_EQ(run(std::string(bad) + " --model " + d + "/m.pt " + d + "/map.png -o " + d + "/bad.graphml"), 2) << bad;
+        EXPECT_FALSE(fs::exists(dir / "bad.graphml")) << bad;
+    }
+    EXPECT_EQ(run("--stage nodes --threshold 0.5 --grid-step 2 --cluster-radius 8 --refine 4 --threads 1 --model " + d + "/m.pt " + d +
+                  "/map.png -o " + d + "/good.graphml"),
+              0)
+        << "in-range values still work";
 }
 
 // --scale reads a resampled map and hands the SAM back in the input's own pixels: a map drawn

@@ -23,15 +23,17 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
     app.add_option("--edge-model", o.model, "Edge model file (default: the bundled model of --type)");
     app.add_option("--nodes-from", o.nodes_from,
                    "Take the nodes of this GraphML instead of predicting them (its edges are dropped)");
-    app.add_option("--edge-threshold", o.threshold, "Assignment threshold (default: the model's)");
+    app.add_option("--edge-threshold", o.threshold, "Assignment threshold (default: the model's)")->check(cli::finite_range(0, 1));
     app.add_option("--edge-scales", o.scales, "Run only these scales of the edge model (0 = smallest window)")
         ->delimiter(',');
-    app.add_option("--edge-batch", o.batch, "Nodes per phi_edge forward pass")->capture_default_str();
+    app.add_option("--edge-batch", o.batch, "Nodes per phi_edge forward pass")->capture_default_str()->check(CLI::Range(1, 65536));
     app.add_option("--max-detour", o.max_detour,
                    "Drop edges whose path through free space (no ink) is longer than this times their length; "
-                   "0 = no check (default: 2, satellite 0)");
+                   "0 = no check (default: 2, satellite 0)")
+        ->check(cli::finite_range(0, 1000));
     app.add_option("--ink-threshold", o.ink_threshold,
-                   "Grey level below which a pixel is ink, for --max-detour (default: 100, floorplan 50)");
+                   "Grey level below which a pixel is ink, for --max-detour (default: 100, floorplan 50)")
+        ->check(CLI::Range(0, 255));
     app.add_flag("--turn-check", o.turn_check,
                  "Swap turn-left/turn-right labels that lie on the other side of the node's heading");
     app.add_flag("--keep-isolated", o.keep_isolated, "Keep predicted changepoints that no edge reaches");

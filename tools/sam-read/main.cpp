@@ -180,19 +180,26 @@ int main(int argc, char** argv) {
     app.add_option("--model,--node-model", o.node_model,
                    "Node model file (sam-train-export node; default: the bundled model of --type)");
     app.add_option("--destinations", o.destinations, "Destination nodes: GraphML or text of 'x y' pixel positions");
-    app.add_option("--threshold", o.nodes.threshold, "beta_cp (default: the model's)");
-    app.add_option("--grid-step", o.nodes.grid_step, "Grid step in pixels (default: the model's)");
-    app.add_option("--cluster-radius", o.nodes.cluster_radius, "Cluster radius in pixels (default: the model's)");
-    app.add_option("--min-cluster-size", o.nodes.min_cluster_size, "Drop clusters with fewer grid points")->capture_default_str();
-    app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis")->capture_default_str();
+    using sam::cli::finite_range;
+    app.add_option("--threshold", o.nodes.threshold, "beta_cp (default: the model's)")->check(finite_range(0, 1));
+    app.add_option("--grid-step", o.nodes.grid_step, "Grid step in pixels (default: the model's)")->check(finite_range(0, 1000, true));
+    app.add_option("--cluster-radius", o.nodes.cluster_radius, "Cluster radius in pixels (default: the model's)")
+        ->check(finite_range(0, 100000, true));
+    app.add_option("--min-cluster-size", o.nodes.min_cluster_size, "Drop clusters with fewer grid points")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1000000));
+    app.add_option("--refine", o.nodes.refine, "Dense scoring: shift-and-stitch passes per axis (1, 2 or 4: divides the stride)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({1, 2, 4}));
     app.add_option("--views", o.nodes.views, "Dense scoring: dihedral test-time views 1, 2, 4 or 8 (default: the model's)")
         ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
-    app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str();
+    app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str()->check(CLI::Range(1, 1024));
     app.add_option("--scale", o.scale,
                    "Resample the map by this factor before reading it (a map drawn finer or coarser than the models' maps);\n"
                    "the SAM stays in the map's own pixels")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(finite_range(0, 16, true));
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing output files");

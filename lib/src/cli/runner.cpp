@@ -1,8 +1,10 @@
 #include "sam/cli/runner.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -29,6 +31,27 @@ void set_log_options(const CommonOptions& options, std::string tool) {
 }
 
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+CLI::Validator finite_range(double min, double max, bool min_open) {
+    std::ostringstream os;
+    os << (min_open ? "(" : "[") << min << " - " << max << "]";
+    const std::string desc = os.str();
+    return CLI::Validator(
+        [=](std::string& text) -> std::string {
+            double v = 0;
+            std::size_t used = 0;
+            try {
+                v = std::stod(text, &used);
+            } catch (const std::exception&) {
+                return "'" + text + "' is not a number";
+            }
+            if (used != text.size()) return "'" + text + "' is not a number";
+            if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
+            if (v < min || v > max || (min_open && v == min)) return "'" + text + "' is outside " + desc;
+            return {};
+        },
+        desc);
+}
 
 void require_new_output(const std::string& output, bool overwrite) {
     if (!overwrite && output != "-" && std::filesystem::exists(output)) throw UsageError(output + " exists (use --overwrite)");

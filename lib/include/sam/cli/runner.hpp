@@ -41,6 +41,10 @@ void log(int level, const std::string& message);
 void set_log_options(const CommonOptions& options, std::string tool);
 bool stderr_is_tty();
 
+// A CLI11 check for a real number in [min, max] (in (min, max] when min_open) that also
+// refuses NaN and infinities, which CLI::Range lets through (every comparison with NaN is false).
+CLI::Validator finite_range(double min, double max, bool min_open = false);
+
 // Throws UsageError when output (not "-") exists and overwrite is off: for tools that check
 // before long work rather than when they write.
 void require_new_output(const std::string& output, bool overwrite);
