@@ -151,6 +151,15 @@ TEST(SamAnnotateCli, EditAppliesEditsAndRejectsUnknownIds) {
     EXPECT_NE(r.err.find("edge n0 -> n7 does not exist"), std::string::npos) << r.err;
     r = test::run_tool("sam-annotate", "edit - --set-behaviour n0:n1=jump", imported.out);
     EXPECT_EQ(r.rc, 2);
+    // What the validator would reject never reaches the output: non-finite positions, loops,
+    // ids the edit syntax cannot name.
+    for (const char* bad : {"--add-node x=changepoint,nan,1", "--add-node x=changepoint,1,inf", "--move n0=nan,3",
+                            "--add-edge n0:n0=go-forward", "--add-node a:b=changepoint,1,1", "--add-node a,b=changepoint,1,1",
+                            "--add-node =changepoint,1,1"}) {
+        r = test::run_tool("sam-annotate", std::string("edit - ") + bad, imported.out);
+        EXPECT_EQ(r.rc, 2) << bad << ": " << r.err;
+        EXPECT_TRUE(r.out.empty()) << bad;
+    }
 }
 
 }  // namespace

@@ -166,8 +166,25 @@ TEST(ReferenceJsonTest, MalformedInput) {
     expect_bad(R"({"graph_node_pos": [["a",2]], "graph_node_labels": [true], "graph_edges": []})", "graph_node_pos[0]");
     expect_bad(R"({"graph_node_pos": [[1,2]], "graph_node_labels": [true], "graph_edges": [[0,5,1,0]]})", "target 5 is not a node id");
     expect_bad(R"({"graph_node_pos": [[1,2],[3,4]], "graph_node_labels": [true,false], "graph_edges": [[0,1,9,0]]})", "behaviour 9");
+    // Checked before narrowing to int: 2^32 + 1 used to wrap to behaviour 1, slot 3e9 to a negative slot.
+    expect_bad(R"({"graph_node_pos": [[1,2],[3,4]], "graph_node_labels": [true,false], "graph_edges": [[0,1,4294967297,0]]})",
+               "behaviour 4294967297");
+    expect_bad(R"({"graph_node_pos": [[1,2],[3,4]], "graph_node_labels": [true,false], "graph_edges": [[0,1,1,3000000000]]})",
+               "heading slot 3000000000 is too large");
     io::ReferenceImportOptions no_height;
     EXPECT_THROW(io::parse_reference_json("{}", no_height), UsageError);
+}
+
+TEST(ReferenceJsonTest, ExportRefusesPositionsItCannotWrite) {
+    Sam sam;
+    sam.props().image_height = 100;
+    sam.add_node(NodeKind::changepoint, std::nan(""), 5, "n0");
+    try {
+        io::to_reference_json(sam);  // used to write JSON null
+        FAIL() << "no error for a NaN position";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'n0'"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // sam-read --stage nodes as a pipeline tool: file or stdin in, GraphML out, exit codes.
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,20 @@ TEST_F(SamRead, ErrorsAndUsage) {
                             "--max-detour nan", "--ink-threshold 300", "--scale nan", "--scale -1", "--views 3"}) {
         EXPECT_EQ(run(std::string(bad) + " --model " + d + "/m.pt " + d + "/map.png -o " + d + "/bad.graphml"), 2) << bad;
         EXPECT_FALSE(fs::exists(dir / "bad.graphml")) << bad;
+    }
+    // --nodes-from a graph with a NaN position: refused with the file named (it used to be
+    // written out as NaN).
+    {
+        sam::Sam nan_sam;
+        nan_sam.props().image_width = 90;
+        nan_sam.props().image_height = 60;
+        nan_sam.add_node(sam::NodeKind::changepoint, std::nan(""), 3, "n0");
+        sam::io::write_graphml(nan_sam, d + "/nan.graphml");
+        EXPECT_EQ(run("--type sketch --nodes-from " + d + "/nan.graphml " + d + "/map.png -o " + d + "/nan_out.graphml"), 1);
+        std::ifstream e(dir / "err.txt");
+        const std::string msg((std::istreambuf_iterator<char>(e)), {});
+        EXPECT_NE(msg.find("nan.graphml: node 'n0' has no finite position"), std::string::npos) << msg;
+        EXPECT_FALSE(fs::exists(dir / "nan_out.graphml"));
     }
     EXPECT_EQ(run("--stage nodes --threshold 0.5 --grid-step 2 --cluster-radius 8 --refine 4 --threads 1 --model " + d + "/m.pt " + d +
                   "/map.png -o " + d + "/good.graphml"),

@@ -1,6 +1,7 @@
 // sam-annotate edit: scripted edits of a SAM (for fixing annotations from a Makefile), or with
 // --serve the browser editor over the map (docs/editor.md).
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -89,9 +90,9 @@ public:
                 try {
                     std::size_t used = 0;
                     out.push_back(std::stod(tok, &used));
-                    if (used != tok.size()) throw std::invalid_argument(tok);
+                    if (used != tok.size() || !std::isfinite(out.back())) throw std::invalid_argument(tok);
                 } catch (const std::exception&) {
-                    throw UsageError("'" + tok + "' is not a number");
+                    throw UsageError("'" + tok + "' is not a finite number");
                 }
             }
             return out;
@@ -120,6 +121,8 @@ public:
             if (!kind) throw UsageError("'" + spec + "': kind must be changepoint or destination");
             const auto xy = numbers(comma == std::string::npos ? "" : rest.substr(comma + 1));
             if (xy.size() != 2) throw UsageError("'" + spec + "': expected ID=KIND,X,Y");
+            if (id.empty() || id.find_first_of(":=,") != std::string::npos)
+                throw UsageError("'" + spec + "': a node id must be non-empty, without ':', '=' or ','");
             if (sam.find_node(id)) throw Error(file + ": node '" + id + "' exists already");
             sam.add_node(*kind, xy[0], xy[1], id);
         }
@@ -141,6 +144,7 @@ public:
             const auto [ends, rest] = split(spec, '=');
             const auto [s, t] = split(ends, ':');
             const auto u = node(s), v = node(t);
+            if (u == v) throw UsageError("'" + spec + "': an edge must join two different nodes");
             if (sam.find_edge(u, v)) throw Error(file + ": edge " + s + " -> " + t + " exists already");
             int b = 0;
             std::optional<int> slot;

@@ -1,5 +1,6 @@
 #include "edge_stage.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include "sam/edges/phi_edge.hpp"
 #include "sam/edges/refine.hpp"
 #include "sam/error.hpp"
+#include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 
 #ifndef SAM_SOURCE_MODEL_DIR
@@ -55,6 +57,9 @@ std::string default_model(const std::string& map_type, const std::string& networ
 
 Sam read_nodes_from(const std::string& path) {
     Sam sam = io::read_graphml(path);
+    for (auto v : sam.nodes())
+        if (!std::isfinite(sam.node(v).x) || !std::isfinite(sam.node(v).y))
+            throw FormatError(io::display_name(path) + ": node '" + sam.node(v).id + "' has no finite position");
     clear_edges(sam);
     return sam;
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -68,8 +69,11 @@ Sam parse_reference_json(const std::string& text, const ReferenceImportOptions& 
         const long n = static_cast<long>(pos.size());
         if (s < 0 || s >= n) throw FormatError(name, 0, field + ": source " + std::to_string(s) + " is not a node id (0.." + std::to_string(n - 1) + ")");
         if (t < 0 || t >= n) throw FormatError(name, 0, field + ": target " + std::to_string(t) + " is not a node id (0.." + std::to_string(n - 1) + ")");
-        if (!set.contains(static_cast<int>(b))) throw FormatError(name, 0, field + ": behaviour " + std::to_string(b) + " is outside 0.." + std::to_string(set.size() - 1));
+        // Range-checked as long, before the narrowing casts below (2^32 + 1 must not become 1).
+        if (b < 0 || b >= static_cast<long>(set.size()))
+            throw FormatError(name, 0, field + ": behaviour " + std::to_string(b) + " is outside 0.." + std::to_string(set.size() - 1));
         if (d < 0) throw FormatError(name, 0, field + ": negative heading slot");
+        if (d > std::numeric_limits<int>::max()) throw FormatError(name, 0, field + ": heading slot " + std::to_string(d) + " is too large");
         sam.add_edge(static_cast<NodeId>(s), static_cast<NodeId>(t), static_cast<int>(b), static_cast<int>(d), "e" + std::to_string(i));
     }
     return sam;
@@ -91,6 +95,7 @@ std::string to_reference_json(const Sam& sam, const std::string& scene_name) {
     long i = 0;
     for (auto v : sam.nodes()) {
         const auto& n = sam.node(v);
+        if (!std::isfinite(n.x) || !std::isfinite(n.y)) throw Error("node '" + n.id + "' has no finite position: the reference format cannot hold it");
         const double px = n.x, py = H - 1.0 - n.y;
         pos.push_back({px, py, 0.1 * px, 0.5, 0.1 * py - 0.1 * H});
         labels.push_back(n.kind == NodeKind::destination);
