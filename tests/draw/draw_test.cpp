@@ -1,4 +1,5 @@
 // The drawing library: sizes, determinism, SVG well-formedness, styles present, bad input.
+#include <cmath>
 #include <filesystem>
 
 #include <expat.h>
@@ -158,6 +159,39 @@ TEST(DrawDiff, StylesAndCounts) {
     EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
     // The evaluation must belong to the graphs.
     EXPECT_THROW(diff_scene(lattice_map(), gt, Sam(), ev), std::invalid_argument);
+}
+
+// A node far outside the map (a bad edit) costs no more to draw than one inside: the dashes,
+// the legend's clutter samples and the raster shapes are clipped to the picture. At 1e9 px the
+// diff used to take 73 s and 6.4 GB, plain drawing ran out of memory, and at 1e308 it looped.
+TEST(Draw, FarOffNodesAreClippedNotWalked) {
+    for (const double far : {1e308, 1e9, -1e12}) {
+        SCOPED_TRACE(far);
+        const Sam gt = test::lattice_sam();
+        Sam pred = gt;
+        pred.node(5).x = far;
+        const cv::Mat map = lattice_map();
+        EXPECT_EQ(render_raster(sam_scene(map, pred)).size(), map.size());
+        const auto ev = eval::evaluate(pred, gt);
+        EXPECT_EQ(render_raster(diff_scene(map, pred, gt, ev)).size(), map.size());
+        EXPECT_EQ(render_raster(diff_scene(map, gt, pred, eval::evaluate(gt, pred))).size(), map.size());
+        std::string error;
+        EXPECT_TRUE(well_formed_xml(render_svg(diff_scene(map, pred, gt, ev)), &error)) << error;
+    }
+}
+
+TEST(Draw, ClipSegment) {
+    Vec2 a{-10, 5}, b{20, 5};
+    ASSERT_TRUE(clip_segment(a, b, 0, 0, 10, 10));
+    EXPECT_DOUBLE_EQ(a.x, 0);
+    EXPECT_DOUBLE_EQ(b.x, 10);
+    Vec2 c{-10, -10}, d{-5, 20};
+    EXPECT_FALSE(clip_segment(c, d, 0, 0, 10, 10));
+    Vec2 e{1e308, 5}, f{5, 5};
+    ASSERT_TRUE(clip_segment(e, f, 0, 0, 10, 10));
+    EXPECT_DOUBLE_EQ(e.x, 10);
+    Vec2 g{std::nan(""), 1}, h{2, 2};
+    EXPECT_FALSE(clip_segment(g, h, 0, 0, 10, 10));
 }
 
 TEST(DrawFiles, FormatsAndAtomicWrites) {

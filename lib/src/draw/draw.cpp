@@ -289,8 +289,9 @@ Scene base_scene(const cv::Mat& map, const DrawOptions& o, double fade) {
     return sc;
 }
 
-// Points along a segment, for the legend's clutter count.
-void sample(std::vector<Keep>& out, Vec2 a, Vec2 b, double step, double weight) {
+// Points along a segment, for the legend's clutter count: only its part inside the picture.
+void sample(std::vector<Keep>& out, Vec2 a, Vec2 b, double step, double weight, const Scene& sc) {
+    if (!clip_segment(a, b, 0, 0, sc.width, sc.height)) return;
     const double len = length(a, b);
     const int n = std::max(1, static_cast<int>(len / std::max(1.0, step)));
     for (int i = 0; i <= n; ++i) out.push_back({add(a, {b.x - a.x, b.y - a.y}, double(i) / n), weight});
@@ -364,7 +365,7 @@ Scene sam_scene(const cv::Mat& map, const Sam& sam, const DrawOptions& o) {
         const Vec2 p = at(s.x, s.y), q = at(t.x, t.y);
         arrows.emplace_back(arrow(p, q, has_reverse(sam, e), st, marker_radius(s.kind, st), marker_radius(t.kind, st)),
                             behaviour_color(set, sam.edge(e).behaviour));
-        sample(keep, p, q, 1.5 * st.text, 1.0);
+        sample(keep, p, q, 1.5 * st.text, 1.0, sc);
     }
     // Casings first, then colours: crossing and parallel lines stay apart.
     for (const auto& [g, c] : arrows) add_casing(sc, g, st, st.edge_w);
@@ -426,7 +427,7 @@ Scene diff_scene(const cv::Mat& map, const Sam& pred, const Sam& gt, const eval:
         const auto& s = pred.node(pred.source(e));
         const auto& t = pred.node(pred.target(e));
         const Vec2 p = at(s.x, s.y), q = at(t.x, t.y);
-        sample(keep, p, q, 1.5 * st.text, weight);
+        sample(keep, p, q, 1.5 * st.text, weight, sc);
         return arrow(p, q, has_reverse(pred, e), st, marker_radius(s.kind, st), marker_radius(t.kind, st));
     };
     for (const auto& d : diff.gt_edges) {
@@ -434,7 +435,7 @@ Scene diff_scene(const cv::Mat& map, const Sam& pred, const Sam& gt, const eval:
         const auto& s = gt.node(gt.source(d.edge));
         const auto& t = gt.node(gt.target(d.edge));
         const Vec2 p = at(s.x, s.y), q = at(t.x, t.y);
-        sample(keep, p, q, 1.5 * st.text, w_error_edge);
+        sample(keep, p, q, 1.5 * st.text, w_error_edge, sc);
         items.push_back({arrow(p, q, has_reverse(gt, d.edge), st, marker_radius(s.kind, st), marker_radius(t.kind, st)),
                          Stroke{c_missed, st.edge_w, Dash::dashed}, {}});
         ++edge_counts[2];

@@ -66,7 +66,51 @@ int text_thickness(double size, bool) { return std::max(1, static_cast<int>(std:
 // Dash pattern (on, off) in multiples of the stroke width.
 std::pair<double, double> pattern(Dash d) { return d == Dash::dashed ? std::pair{4.0, 2.5} : std::pair{0.6, 2.2}; }
 
-void raster_line(cv::Mat& img, const Line& l) {
+}  // namespace
+
+bool clip_segment(Vec2& a, Vec2& b, double x0, double y0, double x1, double y1) {
+    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y)) return false;
+    // Cohen-Sutherland: an endpoint outside moves onto the box edge it lies beyond, the other
+    // coordinate interpolated from the other endpoint, so that a far endpoint (1e308) does
+    // not swamp the near one's precision.
+    enum : unsigned { left = 1, right = 2, top = 4, bottom = 8 };
+    auto code = [&](Vec2 p) {
+        return (p.x < x0 ? left : 0u) | (p.x > x1 ? right : 0u) | (p.y < y0 ? top : 0u) | (p.y > y1 ? bottom : 0u);
+    };
+    for (int step = 0; step < 8; ++step) {
+        const unsigned ca = code(a), cb = code(b);
+        if ((ca | cb) == 0) return true;
+        if ((ca & cb) != 0) return false;
+        Vec2& o = ca != 0 ? a : b;
+        const Vec2 n = ca != 0 ? b : a;
+        const unsigned c = ca != 0 ? ca : cb;
+        if (c & (left | right)) {
+            const double x = c & left ? x0 : x1;
+            o = {x, n.y + (o.y - n.y) * ((x - n.x) / (o.x - n.x))};
+        } else {
+            const double y = c & top ? y0 : y1;
+            o = {n.x + (o.x - n.x) * ((y - n.y) / (o.y - n.y)), y};
+        }
+    }
+    return (code(a) | code(b)) == 0;
+}
+
+namespace {
+
+// The part of the plane a raster shape can touch: the picture and a margin for strokes and
+// marker radii. Geometry beyond it is clipped or skipped, so that a node at 1e308 costs no more
+// than one at the border (and no coordinate overflows the fixed-point conversion).
+struct View {
+    double x0, y0, x1, y1;
+    explicit View(const cv::Mat& img, double margin = 256) : x0(-margin), y0(-margin), x1(img.cols + margin), y1(img.rows + margin) {}
+    bool near(Vec2 p, double r = 0) const {
+        return std::isfinite(p.x) && std::isfinite(p.y) && p.x >= x0 - r && p.x <= x1 + r && p.y >= y0 - r && p.y <= y1 + r;
+    }
+    Vec2 clamp(Vec2 p) const { return {std::clamp(p.x, x0 - 1e5, x1 + 1e5), std::clamp(p.y, y0 - 1e5, y1 + 1e5)}; }
+};
+
+void raster_line(cv::Mat& img, Line l) {
+    if (!clip_segment(l.a, l.b, -256, -256, img.cols + 256.0, img.rows + 256.0)) return;
     const cv::Scalar c = bgr(l.stroke.color);
     const int t = thickness(l.stroke.width);
     if (l.stroke.dash == Dash::solid) {
@@ -87,6 +131,7 @@ void raster_line(cv::Mat& img, const Line& l) {
 }
 
 void raster_text(cv::Mat& img, const Text& t) {
+    if (!View(img, 256 + t.size * static_cast<double>(t.text.size())).near(t.pos)) return;
     const double scale = font_scale(t.size, t.bold);
     const int th = text_thickness(t.size, t.bold);
     const cv::Point org(static_cast<int>(std::lround(t.pos.x)), static_cast<int>(std::lround(t.pos.y)));
@@ -98,14 +143,22 @@ struct Raster {
     cv::Mat& img;
     void operator()(const Line& l) const { raster_line(img, l); }
     void operator()(const Polygon& p) const {
+        const View view(img);
+        bool visible = false;
+        for (const auto& v : p.points) {
+            if (!std::isfinite(v.x) || !std::isfinite(v.y)) return;
+            visible = visible || view.near(v);
+        }
+        if (!visible) return;  // small shapes (arrowheads, boxes): one point in view or none
         std::vector<cv::Point> pts;
-        for (const auto& v : p.points) pts.push_back(pt(v));
+        for (const auto& v : p.points) pts.push_back(pt(view.clamp(v)));
         if (pts.size() < 2) return;
         if (p.fill) cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, bgr(*p.fill), cv::LINE_AA, shift);
         if (p.stroke) cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, bgr(p.stroke->color),
                                     thickness(p.stroke->width), cv::LINE_AA, shift);
     }
     void operator()(const Circle& c) const {
+        if (!View(img).near(c.centre, c.radius) || !(c.radius < 1e5)) return;
         const int r = static_cast<int>(std::lround(c.radius * one));
         if (c.fill) cv::circle(img, pt(c.centre), r, bgr(*c.fill), cv::FILLED, cv::LINE_AA, shift);
         if (c.stroke) cv::circle(img, pt(c.centre), r, bgr(c.stroke->color), thickness(c.stroke->width), cv::LINE_AA, shift);

@@ -35,7 +35,13 @@ double dist(const Point& p, const Point& q) { return std::hypot(p.x - q.x, p.y -
 
 // Pairs (a, b) closer than radius, found through a grid of radius-sized cells.
 std::vector<std::pair<int, int>> near_pairs(const std::vector<Point>& a, const std::vector<Point>& b, double radius) {
-    auto cell = [&](double v) { return static_cast<long long>(std::floor(v / radius)); };
+    // Clamped before the conversion (1e308 / radius is no long long; NaN goes to the low end):
+    // clamped points share far-off cells, and the distance test below still decides.
+    auto cell = [&](double v) {
+        constexpr double lim = 1e15;
+        const double c = std::floor(v / radius);
+        return static_cast<long long>(c > -lim ? std::min(c, lim) : -lim);
+    };
     auto key = [](long long cx, long long cy) { return (static_cast<unsigned long long>(cx) << 32) ^ static_cast<unsigned long long>(cy & 0xffffffffLL); };
     std::unordered_map<unsigned long long, std::vector<int>> grid;
     for (std::size_t j = 0; j < b.size(); ++j) grid[key(cell(b[j].x), cell(b[j].y))].push_back(static_cast<int>(j));

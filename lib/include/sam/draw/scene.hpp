@@ -81,6 +81,11 @@ struct Scene {
     void add(Shape s) { shapes.push_back(std::move(s)); }
 };
 
+// Clips segment a-b to the box [x0, x1] x [y0, y1] in place; false when nothing of it is
+// inside or a coordinate is not finite. Drawing clips with it so that far-off geometry costs
+// nothing.
+bool clip_segment(Vec2& a, Vec2& b, double x0, double y0, double x1, double y1);
+
 // Width in px of text of the given cap height, as the raster font sets it (layout uses it for
 // both outputs; the SVG font is narrower, so boxes sized by it fit either).
 double text_width(const std::string& text, double size, bool bold = false);
