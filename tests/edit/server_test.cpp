@@ -9,7 +9,7 @@
 #include "sam/edit/server.hpp"
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
-#include "sam_test_paths.hpp"
+#include "../io/test_util.hpp"
 
 namespace sam::edit {
 namespace {
@@ -19,10 +19,7 @@ using nlohmann::json;
 class ServerTest : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir = std::filesystem::path(test::binary_dir) / "scratch" / "edit_server" /
-              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-        std::filesystem::remove_all(dir);
-        std::filesystem::create_directories(dir);
+        dir = test::scratch_dir(std::string("edit_server/") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
         out = (dir / "out.graphml").string();
         SessionOptions o;
         o.map_name = "map.png";

@@ -11,7 +11,7 @@
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/reference_json.hpp"
-#include "sam_test_paths.hpp"
+#include "../io/test_util.hpp"
 
 namespace sam::edit {
 namespace {
@@ -21,10 +21,7 @@ using nlohmann::json;
 class SessionTest : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir = std::filesystem::path(test::binary_dir) / "scratch" / "edit_session" /
-              ::testing::UnitTest::GetInstance()->current_test_info()->name();
-        std::filesystem::remove_all(dir);
-        std::filesystem::create_directories(dir);
+        dir = test::scratch_dir(std::string("edit_session/") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
         out = (dir / "out.graphml").string();
     }
     Session make(Sam start = {}, SessionOptions o = {}) {

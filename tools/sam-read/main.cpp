@@ -113,7 +113,6 @@ int run(const ReadOptions& o) {
         throw UsageError("--scores writes PNG: give a .png file name");
     // Checked before the (slow) stages run: a bad extension must not cost a whole read.
     const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
-    if (!(o.scale > 0.0 && o.scale <= 16.0)) throw UsageError("--scale must be in (0, 16]");
     if (!o.scores.empty() && o.scale != 1.0) throw UsageError("--scores draws the resampled map's score grid: not with --scale");
     nn::set_threads(o.threads);
     const cv::Mat original = io::read_image(o.input);

@@ -58,6 +58,7 @@ struct Server::Impl {
     std::function<void(const std::string&)> log;
     httplib::Server http;
     std::mutex mutex;  // the session is not thread-safe; httplib serves from a thread pool
+    std::string map_png;  // the map as PNG, under the mutex
     int port = 0;
     std::atomic<bool> quit{false};
     std::thread stopper;  // POST /api/quit: stops the server once the reply has gone out
@@ -121,9 +122,14 @@ struct Server::Impl {
         });
         http.Get("/api/map.png", [this](const httplib::Request& req, httplib::Response& res) {
             guarded(req, res, [&] {
-                const auto png = session.map_png();
+                // The map never changes during a session: encoded once, on the first request
+                // (a large plan takes a noticeable part of a second to encode).
+                if (map_png.empty()) {
+                    const auto png = session.map_png();
+                    map_png.assign(png.begin(), png.end());
+                }
                 res.set_header("Cache-Control", "private, max-age=86400");
-                res.set_content(std::string(png.begin(), png.end()), "image/png");
+                res.set_content(map_png, "image/png");
             });
         });
         http.Get("/api/overlay.svg", [this](const httplib::Request& req, httplib::Response& res) {

@@ -107,7 +107,7 @@ EdgeId add_edge(Sam& sam, NodeId u, NodeId v, int behaviour, int slot) {
 
 void check_position(const Sam& sam, double x, double y) {
     const auto& p = sam.props();
-    if (x < -0.5 || y < -0.5 || x > p.image_width - 0.5 || y > p.image_height - 0.5) {
+    if (!inside_image(p, x, y)) {
         std::ostringstream m;
         m << "position (" << x << ", " << y << ") lies outside the " << p.image_width << " x " << p.image_height << " map";
         throw EditError(m.str());
@@ -321,23 +321,18 @@ void Session::commit(Sam next) {
     ++m_revision;
 }
 
-bool Session::undo() {
-    if (m_undo.empty()) return false;
-    m_redo.push_back(std::move(m_doc));
-    m_doc = std::move(m_undo.back());
-    m_undo.pop_back();
+// Undo and redo are the same move between the two stacks, in opposite directions.
+bool Session::step(std::deque<Sam>& from, std::deque<Sam>& to) {
+    if (from.empty()) return false;
+    to.push_back(std::move(m_doc));
+    m_doc = std::move(from.back());
+    from.pop_back();
     ++m_revision;
     return true;
 }
 
-bool Session::redo() {
-    if (m_redo.empty()) return false;
-    m_undo.push_back(std::move(m_doc));
-    m_doc = std::move(m_redo.back());
-    m_redo.pop_back();
-    ++m_revision;
-    return true;
-}
+bool Session::undo() { return step(m_undo, m_redo); }
+bool Session::redo() { return step(m_redo, m_undo); }
 
 nlohmann::json Session::apply(const nlohmann::json& request) {
     if (!request.is_object()) throw EditError("the request must be a JSON object {\"ops\": [...]}");

@@ -36,6 +36,11 @@ std::string edge_where(const Sam& sam, EdgeId e) {
 
 }  // namespace
 
+bool inside_image(const GraphProps& p, double x, double y) {
+    if (p.image_width <= 0 || p.image_height <= 0) return true;
+    return x >= -0.5 && y >= -0.5 && x <= p.image_width - 0.5 && y <= p.image_height - 0.5;
+}
+
 ValidationReport validate(const Sam& sam, const ValidationOptions& options) {
     ValidationReport report;
     auto add = [&](Severity s, std::string code, std::string where, std::string msg) {
@@ -62,8 +67,7 @@ ValidationReport validate(const Sam& sam, const ValidationOptions& options) {
         else if (++node_ids[n.id] == 2) add_node(Severity::error, "duplicate-id", v, "node id appears more than once");
         if (!std::isfinite(n.x) || !std::isfinite(n.y)) {
             add_node(Severity::error, "non-finite-position", v, "pixel position is not finite");
-        } else if (options.check_image_bounds && gp.image_width > 0 && gp.image_height > 0 &&
-                   (n.x < -0.5 || n.y < -0.5 || n.x > gp.image_width - 0.5 || n.y > gp.image_height - 0.5)) {
+        } else if (options.check_image_bounds && !inside_image(gp, n.x, n.y)) {
             std::ostringstream m;
             m.precision(10);
             m << "position (" << n.x << ", " << n.y << ") lies outside the " << gp.image_width << " x "

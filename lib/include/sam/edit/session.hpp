@@ -117,6 +117,7 @@ public:
 
 private:
     void commit(Sam next);
+    bool step(std::deque<Sam>& from, std::deque<Sam>& to);
     // The output's content now: nullopt when it does not exist.
     std::optional<std::string> disk_content() const;
 

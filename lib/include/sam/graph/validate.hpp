@@ -37,6 +37,11 @@ struct ValidationReport {
     std::string to_text() const;
 };
 
+// Whether a pixel position lies on an image of the graph's size: within half a pixel of its
+// outermost pixel centres (the validator's "outside-image" rule; the editor refuses what it
+// would report). True when the graph records no image size.
+bool inside_image(const GraphProps& props, double x, double y);
+
 // Checks: an empty graph (no nodes), duplicate behaviours within a node's heading slot, missing reverse edges and
 // reverse edges with an inconsistent behaviour, empty or duplicate node/edge ids, self loops,
 // behaviours outside the behaviour set, destinations with out-degree != 1, non-finite
