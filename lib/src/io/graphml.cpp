@@ -350,6 +350,13 @@ Sam parse_graphml(const std::string& input, const std::string& name) {
         p.xml, [](void* u, const XML_Char* el, const XML_Char** atts) { static_cast<Parser*>(u)->start(el, atts); },
         [](void* u, const XML_Char* el) { static_cast<Parser*>(u)->end(el); });
     XML_SetCharacterDataHandler(p.xml, [](void* u, const XML_Char* s, int len) { static_cast<Parser*>(u)->chars(s, len); });
+    // A SAM has no use for DTD entities: refusing their declaration stops entity expansion (billion
+    // laughs) and external entities (file contents) alike, instead of silently dropping references.
+    XML_SetEntityDeclHandler(p.xml, [](void* u, const XML_Char* entity, int, const XML_Char*, int, const XML_Char*,
+                                       const XML_Char*, const XML_Char*, const XML_Char*) {
+        static_cast<Parser*>(u)->fail(std::string("entity declaration '") + entity +
+                                      "': DTD entities are not allowed in a SAM");
+    });
     const auto status = XML_Parse(p.xml, input.data(), static_cast<int>(input.size()), XML_TRUE);
     if (status == XML_STATUS_ERROR && !p.error) {
         const long line = static_cast<long>(XML_GetCurrentLineNumber(p.xml));
@@ -433,7 +440,8 @@ Sam parse_graphml(const std::string& input, const std::string& name) {
         for (auto& [k, v] : pn.values)
             if (k != "kind" && k != "x" && k != "y" && k != "score" && k != "geo_x" && k != "geo_y") n.extra[k] = v;
         const auto v = sam.add_node(std::move(n));
-        ids.emplace(pn.id, v);  // a duplicate id keeps the first; the validator reports it
+        // Edges name nodes by id: with two nodes of one id they could not tell which they mean.
+        if (!ids.emplace(pn.id, v).second) throw FormatError(name, pn.line, where + ": node id appears more than once");
     }
 
     const auto& set = gp.behaviours;
@@ -469,5 +477,14 @@ Sam parse_graphml(const std::string& input, const std::string& name) {
 }
 
 Sam read_graphml(const std::string& path) { return parse_graphml(read_all(path), display_name(path)); }
+
+void require_finite_positions(const Sam& sam, const std::string& name) {
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (!std::isfinite(n.x) || !std::isfinite(n.y))
+            throw FormatError(name, 0, "node '" + n.id + "' has no finite position (" + format_double(n.x) + ", " +
+                                           format_double(n.y) + ")");
+    }
+}
 
 }  // namespace sam::io
