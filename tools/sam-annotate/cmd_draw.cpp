@@ -60,6 +60,7 @@ public:
 
         const cv::Mat map = io::read_image(m_map);
         const Sam sam = io::read_graphml(m_sam);
+        io::require_finite_positions(sam, io::display_name(m_sam));
         check_size(sam, m_sam, map);
         const bool title_given = !m_opt.title.empty();
         if (!title_given) m_opt.title = m_sam == "-" ? std::string("<stdin>") : std::filesystem::path(m_sam).filename().string();
@@ -69,6 +70,7 @@ public:
             draw::write_scene(draw::sam_scene(map, sam, m_opt), m_out.output, format, m_out.overwrite);
         } else {
             const Sam gt = io::read_graphml(m_gt);
+            io::require_finite_positions(gt, io::display_name(m_gt));
             check_size(gt, m_gt, map);
             eval::EvalOptions eo;
             eo.edge_mode = *eval::parse_edge_mode(m_edges);

@@ -162,6 +162,9 @@ public:
         }
         if (m_bidirectional) cli::log(1, "added " + std::to_string(make_bidirectional(sam)) + " reverse edges");
         sam.props().provenance.tool = "sam-annotate edit";
+        // A NaN or infinite position read from the input and not moved is not written on (the
+        // validator rejects it); --move can mend it in the same run.
+        io::require_finite_positions(sam, file);
         io::write_graphml(sam, m_out.output, m_out.overwrite);
         return cli::exit_ok;
     }

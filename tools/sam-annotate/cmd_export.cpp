@@ -21,6 +21,7 @@ public:
     }
     int run() override {
         Sam sam = io::read_graphml(m_input);
+        io::require_finite_positions(sam, io::display_name(m_input));  // the reference format cannot hold them
         if (m_height > 0) sam.props().image_height = m_height;
         if (sam.props().image_height <= 0)
             throw sam::Error(io::display_name(m_input) + ": the graph records no image_height; give --height");

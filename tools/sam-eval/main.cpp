@@ -61,7 +61,9 @@ int run(const Options& opt) {
     if (opt.radius > 0) eo.radius = opt.radius;
     for (const auto& p : pairs) {
         const Sam pred = io::read_graphml(p.pred);
+        io::require_finite_positions(pred, io::display_name(p.pred));
         const Sam gt = io::read_graphml(p.gt);
+        io::require_finite_positions(gt, io::display_name(p.gt));
         const auto e = eval::evaluate(pred, gt, eo);
         std::string name = p.name;
         if (name.empty()) name = stems.count(display_stem(p.gt)) > 1 ? io::display_name(p.gt) : display_stem(p.gt);

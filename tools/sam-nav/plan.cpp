@@ -28,6 +28,7 @@ int run_plan(const PlanArgs& a) {
     const nav::PlanOptions po{nav::parse_weight(a.weight), a.through_destinations};
     const std::string name = io::display_name(a.sam_path);
     const Sam sam = io::read_graphml(a.sam_path);
+    io::require_finite_positions(sam, name);  // edge lengths and headings come from positions
     const NodeId from = node_by_id(sam, a.from, name);
     std::vector<NodeId> goals;
     for (const auto& v : a.via) goals.push_back(node_by_id(sam, v, name));
