@@ -5,6 +5,7 @@
 // clock, or between frame times) the command becomes stop.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -49,6 +50,7 @@ int run_runtime(const RunArgs& a) {
     if (!(a.halt >= 0) || !std::isfinite(a.halt)) throw UsageError("--halt-distance must be a non-negative number of metres");
     const std::string name = io::display_name(a.sam_path);
     const Sam sam = io::read_graphml(a.sam_path);
+    io::require_finite_positions(sam, name);  // edge lengths and headings come from positions
     if (sam.num_edges() == 0) throw Error(name + ": the SAM has no edges: nothing to navigate on");
     std::vector<NodeId> goals;
     for (const auto& v : a.via) goals.push_back(node_by_id(sam, v, name));
@@ -78,6 +80,12 @@ int run_runtime(const RunArgs& a) {
     no.near_threshold = a.near_threshold;
     if (!heuristic && !scorer.has_proximity())
         throw UsageError(io::display_name(model) + " has no changepoint-proximity head: use --localiser gln-heu");
+    // Open the stream before the plan line goes out: an unreadable --input leaves stdout empty.
+    const int fd = a.input == "-" ? STDIN_FILENO : ::open(a.input.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(a.input + ": cannot open: " + std::strerror(errno));
+    struct stat st_in{};
+    if (::fstat(fd, &st_in) == 0 && S_ISDIR(st_in.st_mode))
+        throw IoError(a.input + ": is a directory, not a frame stream");
     nav::Navigator navigator(sam, scorer, no);
     navigator.start(*start, goals);
     {
@@ -92,8 +100,6 @@ int run_runtime(const RunArgs& a) {
         emit(j.dump());
     }
 
-    const int fd = a.input == "-" ? STDIN_FILENO : ::open(a.input.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw IoError(a.input + ": cannot open: " + std::strerror(errno));
     nav::FrameDecoder decoder(scorer.columns(), a.input == "-" ? std::string("<stdin>") : a.input);
     double last_t = -INFINITY;
     bool held_stop = false;  // a stop already sent for the current silence
