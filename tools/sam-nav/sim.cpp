@@ -52,7 +52,11 @@ int run_sim(const SimArgs& a, const std::string& self) {
     if (!a.predicted.empty() && source == sim::SamSource::annotated)
         throw UsageError("--predicted goes with --sam floorplan or --sam sketch");
     if (a.pipe && localiser == sim::Localiser::oracle) throw UsageError("--pipe drives sam-nav run: not with the oracle");
-    if (!a.pictures.empty()) std::filesystem::create_directories(a.pictures);
+    if (!a.pictures.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(a.pictures, ec);
+        if (ec) throw IoError(a.pictures + ": cannot create the folder: " + ec.message());
+    }
 
     std::unique_ptr<nav::GlnScorer> scorer;
     std::string model;
