@@ -157,7 +157,7 @@ public:
                 try {
                     dests.push_back(parse_destination(line, m_dest_file + ":" + std::to_string(n)));
                 } catch (const UsageError& e) {
-                    throw FormatError(m_dest_file, n, e.what());
+                    throw FormatError(e.what());  // a data error, its message already names FILE:LINE
                 }
             }
         }
