@@ -26,6 +26,10 @@ Sam parse_reference_json(const std::string& text, const ReferenceImportOptions& 
         std::string what = e.what();
         const auto pos = what.find("parse error");
         throw FormatError(name, text.empty() ? 0 : line, "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+    } catch (const json::out_of_range& e) {  // a number too large for a double (1e999)
+        const std::string what = e.what();  // "[json.exception.out_of_range.406] number overflow parsing '1e999'"
+        const auto pos = what.find("] ");
+        throw FormatError(name, 0, "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
     }
     if (!j.is_object()) throw FormatError(name, 0, "top level is not a JSON object");
     for (const char* k : {"graph_node_pos", "graph_node_labels", "graph_edges"})
