@@ -12,6 +12,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(SAM_WITH_TORCH "Build the stages that need LibTorch (nn, nodes, edges, train, nav)" ON)
 option(SAM_BUILD_TESTS "Build the tests" ON)
+option(SAM_FUZZ "Build the libFuzzer targets in fuzz/ (clang, SAM_WITH_TORCH=OFF; eval/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
 
@@ -32,10 +33,18 @@ if(SAM_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
 
+if(SAM_FUZZ)
+  include(fuzz/instrument.cmake)  # before lib/: the libraries the fuzz targets link are instrumented too
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(tools)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
   add_subdirectory(eval)  # benchmarks, not run by the tests
+endif()
+
+if(SAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(SAM_BUILD_TESTS)
