@@ -151,6 +151,7 @@ int run(const ReadOptions& o) {
     sam.props().provenance.tool = "sam-read";
     sam.props().provenance.version = cli::version();
     params["stage"] = o.stage;
+    params["compute_threads"] = {{"torch", nn::torch_threads()}, {"blas", nn::blas_threads()}};  // what the numbers ran on
     sam.props().provenance.parameters = params.dump();
     io::write_graphml(sam, o.output, o.overwrite || o.output == "-");
     if (!o.draw.empty()) {

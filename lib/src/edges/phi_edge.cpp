@@ -9,6 +9,7 @@
 #include "sam/edges/assemble.hpp"
 #include "sam/error.hpp"
 #include "sam/nn/model_file.hpp"
+#include "sam/nn/runtime.hpp"
 
 namespace sam::edges {
 
@@ -192,24 +193,30 @@ PredictStats predict_edges(LoadedEdgeModel& model, const cv::Mat& map, Sam& sam,
         const auto& o = net->options();
         const auto prepared = prepare_map(map, o.crop);
         const int batch = std::max(1, options.batch);
-        for (std::size_t start = 0; start < nodes.size(); start += static_cast<std::size_t>(batch)) {
-            const std::size_t end = std::min(nodes.size(), start + static_cast<std::size_t>(batch));
+        // The batches are independent forward passes, run side by side (nn::parallel_tasks),
+        // each on one thread: the plans do not depend on the thread count. They are decoded
+        // afterwards in node order (the free-space cache is not shared between threads).
+        const std::size_t per = static_cast<std::size_t>(batch), batches = (nodes.size() + per - 1) / per;
+        std::vector<std::vector<std::vector<Neighbour>>> nbrs(batches);
+        std::vector<torch::Tensor> plans(batches);
+        std::vector<int> used(batches, 0);
+        nn::parallel_tasks(batches, [&](std::size_t b) {
+            const std::size_t start = b * per, end = std::min(nodes.size(), start + per);
             std::vector<torch::Tensor> inputs;
-            std::vector<std::vector<Neighbour>> nbrs;
             for (std::size_t v = start; v < end; ++v) {
-                nbrs.push_back(select_neighbours(nodes, static_cast<int>(v), o.crop));
-                inputs.push_back(render_input(prepared, nodes[v], nbrs.back(), o.crop));
+                nbrs[b].push_back(select_neighbours(nodes, static_cast<int>(v), o.crop));
+                inputs.push_back(render_input(prepared, nodes[v], nbrs[b].back(), o.crop));
             }
             auto x = torch::stack(inputs);
             auto valid = torch::zeros({static_cast<int64_t>(inputs.size()), o.crop.k}, torch::kBool);
-            for (std::size_t i = 0; i < nbrs.size(); ++i)
-                valid[static_cast<int64_t>(i)].slice(0, 0, static_cast<int64_t>(nbrs[i].size())).fill_(true);
-            auto scores = net->scores(x);
-            int used = 0;
-            auto plan = sinkhorn_converged(scores, net->dustbin(), options.sinkhorn, valid, &used);
-            st.max_sinkhorn_iterations = std::max(st.max_sinkhorn_iterations, used);
-            for (std::size_t i = 0; i < nbrs.size(); ++i) {
-                auto e = decode_assignment(plan[static_cast<int64_t>(i)], nbrs[i], nodes, static_cast<int>(start + i), nb,
+            for (std::size_t i = 0; i < nbrs[b].size(); ++i)
+                valid[static_cast<int64_t>(i)].slice(0, 0, static_cast<int64_t>(nbrs[b][i].size())).fill_(true);
+            plans[b] = sinkhorn_converged(net->scores(x), net->dustbin(), options.sinkhorn, valid, &used[b]);
+        });
+        for (std::size_t b = 0; b < batches; ++b) {
+            st.max_sinkhorn_iterations = std::max(st.max_sinkhorn_iterations, used[b]);
+            for (std::size_t i = 0; i < nbrs[b].size(); ++i) {
+                auto e = decode_assignment(plans[b][static_cast<int64_t>(i)], nbrs[b][i], nodes, static_cast<int>(b * per + i), nb,
                                            threshold, o.crop.window);
                 for (const auto& c : e) {
                     if (!passable(c)) {

@@ -1,14 +1,87 @@
 #include "sam/nn/runtime.hpp"
 
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <exception>
+#include <latch>
 #include <stdexcept>
+#include <system_error>
+#include <thread>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
 namespace sam::nn {
 
+namespace {
+std::atomic<int> g_threads{2};
+
+// OpenBLAS (what LibTorch's BLAS calls reach on Debian) sizes its pool from OMP_NUM_THREADS or
+// OPENBLAS_NUM_THREADS when it loads. Looked up at run time: another BLAS has no such calls.
+using SetBlasThreads = void (*)(int);
+using GetBlasThreads = int (*)();
+SetBlasThreads blas_setter() { return reinterpret_cast<SetBlasThreads>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads")); }
+GetBlasThreads blas_getter() { return reinterpret_cast<GetBlasThreads>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads")); }
+}  // namespace
+
 void set_threads(int threads) {
-    at::set_num_threads(threads < 1 ? 2 : threads);
+    g_threads = threads < 1 ? 2 : threads;
+    at::set_num_threads(1);
+    if (auto set = blas_setter()) set(1);
+}
+
+int threads() { return g_threads; }
+
+int torch_threads() { return at::get_num_threads(); }
+
+int blas_threads() {
+    auto get = blas_getter();
+    return get ? get() : 0;
+}
+
+void parallel_tasks(std::size_t n, const std::function<void(std::size_t)>& task) {
+    if (at::get_num_threads() != 1) set_threads(threads());  // a caller that never called set_threads
+    const std::size_t workers = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, threads())));
+    std::vector<std::exception_ptr> errors(n);
+    auto run_one = [&](std::size_t i) {
+        try {
+            torch::NoGradGuard no_grad;
+            task(i);
+        } catch (...) {
+            errors[i] = std::current_exception();
+        }
+    };
+    // Tasks are handed out in order to the caller and workers - 1 more threads; which thread
+    // runs one does not change what it computes.
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        for (std::size_t i; (i = next++) < n;) run_one(i);
+    };
+    std::vector<std::thread> pool;
+    if (workers > 1) {
+        const auto helpers = static_cast<std::ptrdiff_t>(workers - 1);
+        std::latch ready(helpers);
+        try {
+            for (std::ptrdiff_t w = 0; w < helpers; ++w)
+                pool.emplace_back([&] {
+                    // A new thread takes LibTorch's one-thread setting (and OpenMP's with it)
+                    // here; all do so before any task runs, as it also resets oneDNN's cache.
+                    at::init_num_threads();
+                    ready.arrive_and_wait();
+                    work();
+                });
+        } catch (const std::system_error&) {  // no more threads to be had: fewer do the work
+            ready.count_down(helpers - static_cast<std::ptrdiff_t>(pool.size()));
+        }
+        ready.wait();
+    }
+    work();
+    for (auto& t : pool) t.join();
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 void seed(std::uint64_t s) { torch::manual_seed(s); }

@@ -65,47 +65,6 @@ struct Lattice {
     }
 };
 
-Lattice dense_lattice(const cv::Mat& scaled, NodeModel& model, int refine, bool exact) {
-    const int p = model.net->options().patch_size;
-    const int pad = (p - 1) / 2;
-    const int s = model.net->stride();
-    // Shift-and-stitch: `refine` passes per axis, each over the map shifted by s / refine
-    // pixels, interleave into a lattice of step s / refine (refine must divide s).
-    int f = exact ? s : std::clamp(refine, 1, s);
-    while (s % f != 0) --f;
-    const int fs = s / f;
-    std::vector<torch::Tensor> passes;
-    int lh = 1 << 30, lw = 1 << 30;
-    torch::NoGradGuard no_grad;
-    for (int b = 0; b < f; ++b)
-        for (int a = 0; a < f; ++a) {
-            // Left/top padding pad - k: cell (j, i) is the patch centred on scaled pixel
-            // (s j + b fs, s i + a fs); one extra cell beyond the map for interpolation.
-            cv::Mat padded;
-            cv::copyMakeBorder(scaled, padded, pad - b * fs, pad + s, pad - a * fs, pad + s, cv::BORDER_CONSTANT,
-                               cv::Scalar::all(0));
-            auto l = model.net->dense(nn::image_to_tensor(padded)).contiguous();
-            lh = std::min(lh, static_cast<int>(l.size(0)));
-            lw = std::min(lw, static_cast<int>(l.size(1)));
-            passes.push_back(l);
-        }
-    Lattice out;
-    out.fs = fs;
-    out.fh = lh * f;
-    out.fw = lw * f;
-    out.fine.resize(static_cast<std::size_t>(out.fh) * out.fw);
-    for (int b = 0; b < f; ++b)
-        for (int a = 0; a < f; ++a) {
-            const auto& t = passes[static_cast<std::size_t>(b * f + a)];
-            const float* l = t.data_ptr<float>();
-            const int w = static_cast<int>(t.size(1));
-            for (int j = 0; j < lh; ++j)
-                for (int i = 0; i < lw; ++i)
-                    out.fine[static_cast<std::size_t>(j * f + b) * out.fw + i * f + a] = l[j * w + i];
-        }
-    return out;
-}
-
 // View k of the dihedral group: bit 0 mirrors x, bit 1 mirrors y, bit 2 transposes (after the
 // mirrors). Returns the transformed image; view_point maps an original scaled position into it.
 cv::Mat view_image(const cv::Mat& scaled, int k) {
@@ -127,11 +86,71 @@ cv::Point2d view_point(cv::Point2d q, int k, int w, int h) {
     return q;
 }
 
+// Shift-and-stitch: `f` passes per axis, each over the map shifted by fs = s / f pixels,
+// interleave into a lattice of step fs (f divides the network's stride s).
+struct Stitch {
+    int p = 0, pad = 0, s = 1, f = 1, fs = 1;
+};
+Stitch stitch_for(NodeModel& model, int refine, bool exact) {
+    Stitch st;
+    st.p = model.net->options().patch_size;
+    st.pad = (st.p - 1) / 2;
+    st.s = model.net->stride();
+    st.f = exact ? st.s : std::clamp(refine, 1, st.s);
+    while (st.s % st.f != 0) --st.f;
+    st.fs = st.s / st.f;
+    return st;
+}
+
+// The fine logit lattices of views 0 .. views-1 of the scaled map. The views x f x f passes are
+// independent forward passes, run side by side (nn::parallel_tasks): each on one thread, so the
+// logits do not depend on the thread count.
+std::vector<Lattice> dense_lattices(const cv::Mat& scaled, NodeModel& model, int refine, bool exact, int views) {
+    const Stitch st = stitch_for(model, refine, exact);
+    const int f = st.f, fs = st.fs, pad = st.pad, s = st.s;
+    const std::size_t per_view = static_cast<std::size_t>(f) * f;
+    std::vector<torch::Tensor> passes(static_cast<std::size_t>(views) * per_view);
+    nn::parallel_tasks(passes.size(), [&](std::size_t t) {
+        const int k = static_cast<int>(t / per_view);
+        const int b = static_cast<int>(t % per_view) / f, a = static_cast<int>(t % per_view) % f;
+        // Left/top padding pad - k: cell (j, i) is the patch centred on scaled pixel
+        // (s j + b fs, s i + a fs); one extra cell beyond the map for interpolation.
+        cv::Mat padded;
+        cv::copyMakeBorder(view_image(scaled, k), padded, pad - b * fs, pad + s, pad - a * fs, pad + s, cv::BORDER_CONSTANT,
+                           cv::Scalar::all(0));
+        passes[t] = model.net->dense(nn::image_to_tensor(padded)).contiguous();
+    });
+    std::vector<Lattice> out(static_cast<std::size_t>(views));
+    for (int k = 0; k < views; ++k) {
+        const torch::Tensor* view_passes = &passes[static_cast<std::size_t>(k) * per_view];
+        int lh = 1 << 30, lw = 1 << 30;
+        for (std::size_t q = 0; q < per_view; ++q) {
+            lh = std::min(lh, static_cast<int>(view_passes[q].size(0)));
+            lw = std::min(lw, static_cast<int>(view_passes[q].size(1)));
+        }
+        Lattice& l = out[static_cast<std::size_t>(k)];
+        l.fs = fs;
+        l.fh = lh * f;
+        l.fw = lw * f;
+        l.fine.resize(static_cast<std::size_t>(l.fh) * l.fw);
+        for (int b = 0; b < f; ++b)
+            for (int a = 0; a < f; ++a) {
+                const auto& t = view_passes[static_cast<std::size_t>(b * f + a)];
+                const float* src = t.data_ptr<float>();
+                const int w = static_cast<int>(t.size(1));
+                for (int j = 0; j < lh; ++j)
+                    for (int i = 0; i < lw; ++i)
+                        l.fine[static_cast<std::size_t>(j * f + b) * l.fw + i * f + a] = src[j * w + i];
+            }
+    }
+    return out;
+}
+
 ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int refine, bool exact, int views) {
     const ScaledMap map = scale_map(image, model.params.input_scale);
     ScoreGrid g = empty_grid(image, step);
     if (exact) {  // fs = 1: lattice cell (j, i) is the patch centred on scaled pixel (i, j)
-        const Lattice l = dense_lattice(map.image, model, refine, true);
+        const Lattice l = std::move(dense_lattices(map.image, model, refine, true, 1).front());
         for (int r = 0; r < g.rows; ++r)
             for (int c = 0; c < g.cols; ++c) {
                 const cv::Point2d q = map.to_scaled(c * step, r * step);
@@ -145,8 +164,9 @@ ScoreGrid score_dense(const cv::Mat& image, NodeModel& model, double step, int r
     // Test-time views: the mean logit over the first `views` dihedral transforms of the map
     // (phi_node is trained under flips and rotations, so each view is an equally valid read).
     std::vector<double> sum(g.scores.size(), 0.0);
+    const std::vector<Lattice> lattices = dense_lattices(map.image, model, refine, false, views);
     for (int k = 0; k < views; ++k) {
-        const Lattice l = dense_lattice(view_image(map.image, k), model, refine, false);
+        const Lattice& l = lattices[static_cast<std::size_t>(k)];
         for (int r = 0; r < g.rows; ++r)
             for (int c = 0; c < g.cols; ++c) {
                 const cv::Point2d q = view_point(map.to_scaled(c * step, r * step), k, map.image.cols, map.image.rows);
@@ -165,27 +185,22 @@ ScoreGrid score_per_patch(const cv::Mat& image, NodeModel& model, double step, i
     cv::Mat padded;
     cv::copyMakeBorder(map.image, padded, pad, pad + 1, pad, pad + 1, cv::BORDER_CONSTANT, cv::Scalar::all(0));
     ScoreGrid g = empty_grid(image, step);
-    torch::NoGradGuard no_grad;
-    std::vector<cv::Mat> patches;
-    std::vector<std::size_t> index;
-    auto flush = [&] {
-        if (patches.empty()) return;
-        auto out = torch::sigmoid(model.net->forward(nn::patches_to_tensor(patches))).contiguous();
-        const float* o = out.data_ptr<float>();
-        for (std::size_t k = 0; k < index.size(); ++k) g.scores[index[k]] = o[k];
-        patches.clear();
-        index.clear();
-    };
-    for (int r = 0; r < g.rows; ++r)
-        for (int c = 0; c < g.cols; ++c) {
+    // Batches of `batch` grid points in grid order, scored side by side (nn::parallel_tasks): the
+    // batches do not depend on the thread count, so neither do the scores.
+    const std::size_t n = g.scores.size(), per = static_cast<std::size_t>(batch);
+    nn::parallel_tasks((n + per - 1) / per, [&](std::size_t t) {
+        std::vector<cv::Mat> patches;
+        for (std::size_t k = t * per; k < std::min(n, (t + 1) * per); ++k) {
+            const int r = static_cast<int>(k / static_cast<std::size_t>(g.cols)), c = static_cast<int>(k % static_cast<std::size_t>(g.cols));
             const cv::Point2d q = map.to_scaled(c * step, r * step);
             const int x = std::clamp(static_cast<int>(std::lround(q.x)), 0, map.image.cols - 1);
             const int y = std::clamp(static_cast<int>(std::lround(q.y)), 0, map.image.rows - 1);
             patches.push_back(padded(cv::Rect(x, y, p, p)));
-            index.push_back(static_cast<std::size_t>(r) * g.cols + c);
-            if (static_cast<int>(patches.size()) >= batch) flush();
         }
-    flush();
+        auto out = torch::sigmoid(model.net->forward(nn::patches_to_tensor(patches))).contiguous();
+        const float* o = out.data_ptr<float>();
+        for (std::size_t i = 0; i < patches.size(); ++i) g.scores[t * per + i] = o[i];
+    });
     return g;
 }
 

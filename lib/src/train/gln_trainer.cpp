@@ -12,6 +12,7 @@
 
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
+#include "sam/nn/runtime.hpp"
 
 namespace sam::train {
 
@@ -286,7 +287,7 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
 
     const auto start = Clock::now();
     auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-    torch::set_num_threads(o.threads);
+    nn::set_threads(o.threads);  // every operation on one thread: the same weights whatever o.threads
     torch::manual_seed(o.seed);
     GlnNet net(arch);
     torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
