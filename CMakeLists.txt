@@ -16,6 +16,18 @@ option(SAM_FUZZ "Build the libFuzzer targets in fuzz/ (clang, SAM_WITH_TORCH=OFF
 
 add_compile_options(-Wall -Wextra)
 
+# Sanitizers for every target, as -fsanitize= takes them: "address,undefined" or "thread"
+# (CMakePresets.json: asan, tsan; README.md, "Sanitizers"). Undefined behaviour stops the program,
+# so a test that hits it fails instead of printing a line and passing.
+set(SAM_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize=...), e.g. address,undefined or thread; empty: none")
+if(SAM_SANITIZE)
+  add_compile_options(-fsanitize=${SAM_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SAM_SANITIZE})
+  if(SAM_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
 # Where tests and benchmarks find data: never the working directory.
 set(SAM_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 get_filename_component(SAM_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
