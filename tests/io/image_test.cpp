@@ -1,5 +1,6 @@
 #include "sam/io/image.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -62,6 +63,81 @@ TEST(ImageTest, SizeFromHeaderAndWrite) {
     EXPECT_EQ(s.height, 40);
     EXPECT_THROW(io::read_image((dir / "missing.png").string()), IoError);
     EXPECT_THROW(io::write_image(sample(3), (dir / "m.gif").string()), UsageError);
+}
+
+
+std::string message_of(const std::vector<unsigned char>& bytes, const std::string& name) {
+    try {
+        io::decode_image(bytes, name);
+    } catch (const FormatError& e) {
+        return e.what();
+    }
+    return "(decoded)";
+}
+
+// A map whose header declares more pixels than the limit is refused before it is decoded
+// (a 1 MB PNG of 20000 x 20000 used to take sam-read past 5.7 GB).
+TEST(ImageTest, ImagesOverThePixelLimitAreRefusedFromTheHeader) {
+    auto png = encode(sample(3), ".png");
+    // IHDR's width and height, big-endian at bytes 16 and 20: 20000 x 20000. The CRC no longer
+    // matches, which does not matter: nothing is decoded.
+    for (int at : {16, 20}) {
+        png[at] = 0, png[at + 1] = 0, png[at + 2] = 0x4e, png[at + 3] = 0x20;
+    }
+    const std::string m = message_of(png, "huge.png");
+    EXPECT_NE(m.find("huge.png"), std::string::npos) << m;
+    EXPECT_NE(m.find("20000 x 20000 pixels (400 Mpx) is over the limit of 100 Mpx"), std::string::npos) << m;
+
+    auto jpg = encode(sample(3), ".jpg");
+    // The start-of-frame marker holds height then width.
+    for (std::size_t i = 2; i + 9 < jpg.size(); ++i)
+        if (jpg[i] == 0xFF && jpg[i + 1] == 0xC0) {
+            jpg[i + 5] = 0x4e, jpg[i + 6] = 0x20, jpg[i + 7] = 0x4e, jpg[i + 8] = 0x20;
+            break;
+        }
+    EXPECT_NE(message_of(jpg, "huge.jpg").find("20000 x 20000 pixels"), std::string::npos) << message_of(jpg, "huge.jpg");
+}
+
+// SAM_MAX_MEGAPIXELS moves the limit, for every format: TIFF has no header check of ours and
+// is bounded after decoding.
+TEST(ImageTest, PixelLimitFollowsTheEnvironment) {
+    ::setenv("SAM_MAX_MEGAPIXELS", "0.001", 1);  // 1000 pixels; the sample has 2400
+    const std::string png = message_of(encode(sample(3), ".png"), "a.png");
+    const std::string tif = message_of(encode(sample(3), ".tif"), "a.tif");
+    ::unsetenv("SAM_MAX_MEGAPIXELS");
+    EXPECT_NE(png.find("over the limit"), std::string::npos) << png;
+    EXPECT_NE(tif.find("over the limit"), std::string::npos) << tif;
+    EXPECT_EQ(io::decode_image(encode(sample(3), ".tif"), "a.tif").cols, 60);
+}
+
+// libjpeg decodes a JPEG cut short, with an end marker appended, into a partly grey picture and
+// a warning on stderr; that map is refused, and the decoder's words come only in our message.
+TEST(ImageTest, CorruptJpegDataIsRefusedWithTheDecodersReason) {
+    cv::Mat m(200, 300, CV_8UC3);
+    cv::randu(m, 0, 255);
+    auto jpg = encode(m, ".jpg");
+    jpg.resize(jpg.size() / 2);
+    jpg.push_back(0xFF);
+    jpg.push_back(0xD9);
+    testing::internal::CaptureStderr();
+    const std::string msg = message_of(jpg, "cut.jpg");
+    const std::string leaked = testing::internal::GetCapturedStderr();
+    EXPECT_NE(msg.find("cut.jpg"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("corrupt image data"), std::string::npos) << msg;
+    EXPECT_EQ(leaked, "");
+}
+
+TEST(ImageTest, CorruptPngDataSaysSoWithoutRawDecoderLines) {
+    cv::Mat m(200, 300, CV_8UC3);
+    cv::randu(m, 0, 255);
+    auto png = encode(m, ".png");
+    for (std::size_t i = 100; i < png.size() - 20; i += 97) png[i] ^= 0x5a;  // inside IDAT
+    testing::internal::CaptureStderr();
+    const std::string msg = message_of(png, "bad.png");
+    const std::string leaked = testing::internal::GetCapturedStderr();
+    EXPECT_NE(msg.find("bad.png"), std::string::npos) << msg;
+    EXPECT_NE(msg, "(decoded)");
+    EXPECT_EQ(leaked, "");
 }
 
 }  // namespace

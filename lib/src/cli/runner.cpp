@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sam/error.hpp"
+#include "sam/io/file.hpp"
 
 namespace sam::cli {
 
@@ -62,8 +63,25 @@ void log(int level, const std::string& message) {
     std::cerr << g_tool << ": " << message << '\n';
 }
 
+namespace {
+
+// One line for the user: LibTorch's errors carry a C++ backtrace after the message, and its
+// allocator's failure reads "[enforce fail at alloc_cpu.cpp...] posix_memalign...".
+std::string user_message(const std::string& what) {
+    if (what.find("alloc_cpu") != std::string::npos || what.find("can't allocate memory") != std::string::npos)
+        return "out of memory (the input is too large for this machine's memory; docs/tools.md, Limits)";
+    std::string m = what;
+    for (const char* cut : {"\nException raised from", "\nframe #0"})
+        if (const auto at = m.find(cut); at != std::string::npos) m.erase(at);
+    while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
+    return m.empty() ? "unknown failure" : m;
+}
+
+}  // namespace
+
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
     const std::string tool = app.get_name();
+    io::install_interrupt_cleanup();
     try {
         try {
             app.parse(argc, argv);
@@ -86,10 +104,10 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
         std::cerr << tool << ": usage error: " << e.what() << "\n";
         return exit_usage;
     } catch (const std::bad_alloc&) {
-        std::cerr << tool << ": error: out of memory\n";
+        std::cerr << tool << ": error: out of memory (the input is too large for this machine's memory; docs/tools.md, Limits)\n";
         return exit_error;
     } catch (const std::exception& e) {
-        std::cerr << tool << ": error: " << e.what() << "\n";
+        std::cerr << tool << ": error: " << user_message(e.what()) << "\n";
         return exit_error;
     } catch (...) {
         std::cerr << tool << ": error: unknown failure\n";

@@ -1,8 +1,13 @@
 #include "sam/io/image.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
+
+#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -53,7 +58,129 @@ void check_jpeg(const std::vector<unsigned char>& b, const std::string& name) {
     throw FormatError(name, 0, "truncated JPEG (no end-of-image marker)");
 }
 
+std::uint16_t be16(const unsigned char* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
+std::int32_t le32(const unsigned char* p) {
+    return static_cast<std::int32_t>(std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24));
+}
+
+// Width and height from the header, where the format makes that cheap: PNG's IHDR, JPEG's
+// start-of-frame marker, BMP's info header. Other formats are bounded by OpenCV's own check.
+std::optional<ImageSize> header_size(const std::vector<unsigned char>& b, Format f) {
+    if (f == Format::png && b.size() >= 24)
+        return ImageSize{static_cast<int>(std::min<std::uint32_t>(be32(&b[16]), 0x7fffffff)),
+                         static_cast<int>(std::min<std::uint32_t>(be32(&b[20]), 0x7fffffff))};
+    if (f == Format::bmp && b.size() >= 26) return ImageSize{std::abs(le32(&b[18])), std::abs(le32(&b[22]))};
+    if (f == Format::jpeg) {
+        std::size_t i = 2;
+        while (i + 4 <= b.size()) {
+            if (b[i] != 0xFF) return std::nullopt;
+            const unsigned char m = b[i + 1];
+            if (m == 0xFF) {
+                ++i;
+                continue;
+            }
+            if (m == 0xD8 || m == 0x01 || (m >= 0xD0 && m <= 0xD7)) {
+                i += 2;
+                continue;
+            }
+            const std::size_t len = be16(&b[i + 2]);
+            const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+            if (sof && i + 9 <= b.size()) return ImageSize{be16(&b[i + 7]), be16(&b[i + 5])};
+            if (len < 2) return std::nullopt;
+            i += 2 + len;
+        }
+    }
+    return std::nullopt;
+}
+
+std::string megapixels(double pixels) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", pixels / 1e6);
+    return buf;
+}
+
+// libpng, libjpeg and libtiff report on stderr, not to OpenCV: "Corrupt JPEG data: premature
+// end of data segment" comes with a decoded (partly grey) image. The capture takes their lines,
+// so that they reach the user only inside our message naming the file, and so that a decoder
+// that warned about corrupt data fails the read instead of passing a damaged map on.
+class StderrCapture {
+public:
+    StderrCapture() {
+        std::fflush(stderr);
+        m_file = std::tmpfile();
+        m_saved = m_file ? ::dup(STDERR_FILENO) : -1;
+        if (m_saved < 0 || ::dup2(::fileno(m_file), STDERR_FILENO) < 0) release();
+    }
+    ~StderrCapture() { finish(); }
+    StderrCapture(const StderrCapture&) = delete;
+    StderrCapture& operator=(const StderrCapture&) = delete;
+
+    // Restores stderr and returns what was written to it meanwhile.
+    std::string finish() {
+        if (m_saved < 0) {
+            release();
+            return {};
+        }
+        std::fflush(stderr);
+        ::dup2(m_saved, STDERR_FILENO);
+        std::string text;
+        std::rewind(m_file);
+        char buf[4096];
+        std::size_t n = 0;
+        while ((n = std::fread(buf, 1, sizeof buf, m_file)) > 0 && text.size() < 65536) text.append(buf, n);
+        release();
+        return text;
+    }
+
+private:
+    void release() {
+        if (m_saved >= 0) ::close(m_saved);
+        if (m_file) std::fclose(m_file);
+        m_saved = -1;
+        m_file = nullptr;
+    }
+    std::FILE* m_file = nullptr;
+    int m_saved = -1;
+};
+
+// The decoder's lines, joined, without the library's own prefixes repeated.
+std::string decoder_lines(const std::string& text) {
+    std::string out;
+    std::size_t start = 0;
+    while (start < text.size()) {
+        std::size_t end = text.find('\n', start);
+        if (end == std::string::npos) end = text.size();
+        std::string line = text.substr(start, end - start);
+        start = end + 1;
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+        if (line.empty()) continue;
+        if (!out.empty()) out += "; ";
+        out += line;
+        if (out.size() > 300) {
+            out += "...";
+            break;
+        }
+    }
+    return out;
+}
+
+// A decoder line that means the pixels are not the file's: the image is refused.
+bool reports_corruption(const std::string& text) {
+    for (const char* key : {"Corrupt JPEG data", "Premature end of JPEG file", "libpng error", "Read error on strip", "Read error on tile"})
+        if (text.find(key) != std::string::npos) return true;
+    return false;
+}
+
 }  // namespace
+
+std::size_t max_image_pixels() {
+    if (const char* env = std::getenv("SAM_MAX_MEGAPIXELS")) {
+        char* end = nullptr;
+        const double mpx = std::strtod(env, &end);
+        if (end != env && *end == '\0' && mpx > 0 && mpx <= 4096) return static_cast<std::size_t>(mpx * 1e6);
+    }
+    return default_max_image_pixels;
+}
 
 cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string& name) {
     if (bytes.empty()) throw FormatError(name, 0, "empty file, not an image");
@@ -61,13 +188,41 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     if (f == Format::unknown) throw FormatError(name, 0, "not an image (PNG, JPEG, TIFF, BMP, PNM or WebP expected)");
     if (f == Format::png) check_png(bytes, name);
     if (f == Format::jpeg) check_jpeg(bytes, name);
-    cv::Mat img;
-    try {
-        img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception& e) {
-        throw FormatError(name, 0, std::string("cannot decode image: ") + e.what());
+    const std::size_t limit = max_image_pixels();
+    auto over_limit = [&](const std::string& size) {
+        return FormatError(name, 0,
+                           size + " is over the limit of " + megapixels(double(limit)) +
+                               " Mpx for a map (downscale it, or raise the limit with SAM_MAX_MEGAPIXELS; docs/tools.md, Limits)");
+    };
+    if (const auto size = header_size(bytes, f)) {
+        const double pixels = double(size->width) * double(size->height);
+        if (size->width <= 0 || size->height <= 0) throw FormatError(name, 0, "image header gives a size of 0 pixels");
+        if (pixels > double(limit))
+            throw over_limit(std::to_string(size->width) + " x " + std::to_string(size->height) + " pixels (" + megapixels(pixels) + " Mpx)");
     }
-    if (img.empty()) throw FormatError(name, 0, "cannot decode image (corrupt or unsupported)");
+    // OpenCV bounds the formats without a header check above (TIFF, WebP, PNM) by this
+    // variable, read once on its first decode.
+    ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(limit).c_str(), 0);
+    cv::Mat img;
+    std::string decoder;
+    try {
+        StderrCapture capture;
+        try {
+            img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+        } catch (...) {
+            decoder = capture.finish();
+            throw;
+        }
+        decoder = capture.finish();
+    } catch (const cv::Exception& e) {
+        if (std::string(e.what()).find("CV_IO_MAX_IMAGE") != std::string::npos) throw over_limit("the image");
+        throw FormatError(name, 0, "cannot decode image: " + (decoder.empty() ? std::string(e.err) : decoder_lines(decoder)));
+    }
+    if (img.empty())
+        throw FormatError(name, 0, "cannot decode image (corrupt or unsupported)" + (decoder.empty() ? std::string() : ": " + decoder_lines(decoder)));
+    if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt image data: " + decoder_lines(decoder));
+    if (double(img.cols) * double(img.rows) > double(limit))
+        throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
     if (img.depth() != CV_8U) {
         cv::Mat tmp;
         double scale = img.depth() == CV_16U ? 1.0 / 257.0 : 1.0;
@@ -97,14 +252,18 @@ ImageSize image_size(const std::string& path) {
     return {m.cols, m.rows};
 }
 
-void write_image(const cv::Mat& image, const std::string& path, bool overwrite) {
+std::string encode_image(const cv::Mat& image, const std::string& path) {
     std::string ext = path == "-" ? ".png" : std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".jpeg") ext = ".jpg";
     if (ext != ".png" && ext != ".jpg") throw UsageError(path + ": image output must end in .png or .jpg");
     std::vector<unsigned char> buf;
     if (!cv::imencode(ext, image, buf)) throw IoError(path + ": cannot encode image");
-    write_all(path, std::string(buf.begin(), buf.end()), overwrite);
+    return std::string(buf.begin(), buf.end());
+}
+
+void write_image(const cv::Mat& image, const std::string& path, bool overwrite) {
+    write_all(path, encode_image(image, path), overwrite);
 }
 
 }  // namespace sam::io

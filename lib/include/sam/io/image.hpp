@@ -2,6 +2,7 @@
 // truncated file is an error instead of a silently grey image.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,13 @@ struct ImageSize {
     int height = 0;
 };
 
+// The most pixels a map image may have (100 Mpx: 10000 x 10000): reading one costs about
+// 30 bytes a pixel in sam-read (eval/bench_memory.sh), so 100 Mpx is about 3 GB. The
+// environment variable SAM_MAX_MEGAPIXELS raises or lowers it. A larger image is refused with
+// FormatError, from its header where the format allows, before it is decoded.
+inline constexpr std::size_t default_max_image_pixels = 100'000'000;
+std::size_t max_image_pixels();
+
 // Decodes an image as 8-bit BGR (alpha dropped, grey expanded). "-" = stdin.
 // Throws IoError (missing/unreadable) or FormatError (unknown format, truncated, undecodable).
 cv::Mat read_image(const std::string& path);
@@ -22,6 +30,10 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
 // Width and height from the file header alone where the format allows (PNG, JPEG), else by
 // decoding.
 ImageSize image_size(const std::string& path);
+
+// The bytes of image as PNG or JPEG, chosen by path's extension ("-" = PNG); UsageError for
+// another extension.
+std::string encode_image(const cv::Mat& image, const std::string& path);
 
 // Writes PNG or JPEG (by extension; "-" = PNG on stdout) atomically.
 void write_image(const cv::Mat& image, const std::string& path, bool overwrite = true);
