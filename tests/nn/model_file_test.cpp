@@ -68,3 +68,33 @@ TEST(ModelFile, RejectsWeightsOfAnotherArchitecture) {
     Tiny b(4);  // other input channels: first conv has another shape
     EXPECT_THROW(load_weights(*b, file), sam::FormatError);
 }
+
+// The card carries the weights' length and hash: a flipped byte anywhere in the weights, or a
+// cut, is refused with the file named (it used to load and change the output silently).
+TEST(ModelFile, DamagedWeightsAreRefused) {
+    torch::manual_seed(6);
+    Tiny a(3);
+    const std::string bytes = serialize_model(card("node"), *a);
+    const ModelFile good = parse_model_file(bytes, "m.pt", "node");
+    EXPECT_EQ(good.card["weights_bytes"].get<std::size_t>(), good.weights.size());
+    const std::size_t start = bytes.size() - good.weights.size();
+    auto message = [](const std::string& b) {
+        try {
+            parse_model_file(b, "m.pt", "node");
+        } catch (const sam::FormatError& e) {
+            return std::string(e.what());
+        }
+        return std::string("(loaded)");
+    };
+    for (std::size_t at : {start, start + good.weights.size() / 2, bytes.size() - 1}) {
+        std::string flipped = bytes;
+        flipped[at] = static_cast<char>(flipped[at] ^ 0x10);
+        EXPECT_NE(message(flipped).find("m.pt: weights checksum mismatch"), std::string::npos) << at << ": " << message(flipped);
+    }
+    EXPECT_NE(message(bytes.substr(0, bytes.size() - 7)).find("truncated weights"), std::string::npos);
+    EXPECT_NE(message(bytes + "x").find("1 bytes more"), std::string::npos);
+    // A card without the fields (a file from before the check, or hand-made) is refused too.
+    nlohmann::json c = good.card;
+    c.erase("weights_fnv1a64");
+    EXPECT_NE(message(sam::io::model_file_header(c) + good.weights).find("lacks 'weights_bytes' or 'weights_fnv1a64'"), std::string::npos);
+}

@@ -1,5 +1,6 @@
 #include "sam/io/model_card.hpp"
 
+#include <cstdint>
 #include <stdexcept>
 
 #include "sam/error.hpp"
@@ -8,6 +9,18 @@ namespace sam::io {
 
 namespace {
 const std::string magic = "SAM-MODEL ";
+}
+
+std::string fnv1a64_hex(const std::string& bytes) {
+    std::uint64_t h = 14695981039346656037ULL;
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 1099511628211ULL;
+    }
+    static const char* digits = "0123456789abcdef";
+    std::string s(16, '0');
+    for (int i = 15; i >= 0; --i, h >>= 4) s[static_cast<std::size_t>(i)] = digits[h & 0xF];
+    return s;
 }
 
 std::string model_file_header(nlohmann::json card) {

@@ -195,17 +195,7 @@ std::vector<GlnTensor> gln_layout(const GlnArchitecture& a) {
     return out;
 }
 
-std::string fnv1a64_hex(const std::string& bytes) {
-    std::uint64_t h = 14695981039346656037ULL;
-    for (unsigned char c : bytes) {
-        h ^= c;
-        h *= 1099511628211ULL;
-    }
-    static const char* digits = "0123456789abcdef";
-    std::string s(16, '0');
-    for (int i = 15; i >= 0; --i, h >>= 4) s[static_cast<std::size_t>(i)] = digits[h & 0xF];
-    return s;
-}
+std::string fnv1a64_hex(const std::string& bytes) { return io::fnv1a64_hex(bytes); }
 
 std::string gln_serialize(nlohmann::json card, const GlnArchitecture& arch, const std::vector<GlnTensor>& tensors) {
     const auto layout = gln_layout(arch);

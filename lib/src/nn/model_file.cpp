@@ -48,7 +48,11 @@ void deserialize_weights(torch::nn::Module& module, const std::string& bytes, co
 }
 
 std::string serialize_model(nlohmann::json card, torch::nn::Module& module) {
-    return io::model_file_header(std::move(card)) + serialize_weights(module);
+    std::string weights = serialize_weights(module);
+    // What parse_model_file checks: a damaged or cut weights section is refused, not run.
+    card["weights_bytes"] = weights.size();
+    card["weights_fnv1a64"] = io::fnv1a64_hex(weights);
+    return io::model_file_header(std::move(card)) + weights;
 }
 
 void write_model_file(const std::string& path, nlohmann::json card, torch::nn::Module& module, bool overwrite) {
@@ -62,6 +66,17 @@ ModelFile parse_model_file(const std::string& bytes, const std::string& name, co
     file.card = std::move(env.card);
     file.weights = bytes.substr(env.weights_offset);
     if (file.weights.empty()) throw FormatError(name, 0, "model file has no weights");
+    const auto& card = file.card;
+    if (!card.contains("weights_bytes") || !card["weights_bytes"].is_number_unsigned() || !card.contains("weights_fnv1a64") ||
+        !card["weights_fnv1a64"].is_string())
+        throw FormatError(name, 3, "model card lacks 'weights_bytes' or 'weights_fnv1a64' (the integrity check of its weights)");
+    const auto want = card["weights_bytes"].get<std::uint64_t>();
+    if (file.weights.size() < want)
+        throw FormatError(name, 0, "truncated weights (" + std::to_string(file.weights.size()) + " of " + std::to_string(want) + " bytes)");
+    if (file.weights.size() > want)
+        throw FormatError(name, 0, "weights section has " + std::to_string(file.weights.size() - want) + " bytes more than the card says");
+    if (io::fnv1a64_hex(file.weights) != card["weights_fnv1a64"].get<std::string>())
+        throw FormatError(name, 0, "weights checksum mismatch (the file is damaged)");
     return file;
 }
 
