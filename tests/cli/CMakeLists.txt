@@ -2,3 +2,10 @@ sam_add_test(NAME sam_annotate_cli_test SOURCES sam_annotate_test.cpp LIBS sam_i
 add_dependencies(sam_annotate_cli_test sam-annotate)
 sam_add_test(NAME sam_nav_cli_test SOURCES sam_nav_test.cpp LIBS sam_nav sam_io)
 add_dependencies(sam_nav_cli_test sam-nav)
+# Same input, same bytes (issue 16): sam-synth and sam-nav sim here, sam-read below.
+sam_add_test(NAME determinism_cli_test SOURCES determinism_test.cpp LIBS sam_io)
+add_dependencies(determinism_cli_test sam-synth sam-nav)
+if(SAM_WITH_TORCH)
+  sam_add_test(NAME sam_read_determinism_test SOURCES sam_read_determinism_test.cpp LIBS sam_io nlohmann_json::nlohmann_json)
+  add_dependencies(sam_read_determinism_test sam-read sam-synth)
+endif()

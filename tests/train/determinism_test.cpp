@@ -1,0 +1,110 @@
+// The trainers are deterministic (issue 16): the same seed and data give the same weights,
+// bit for bit, on a second run and with another --threads (LibTorch runs every operation on
+// one thread, see nn::set_threads), and the same model file apart from what the card says about
+// the run itself (seconds, the thread count). Tiny runs: a few steps on two small generated maps.
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include "../cli/determinism.hpp"
+#include "../cli/tool_runner.hpp"
+#include "../io/test_util.hpp"
+#include "sam/io/file.hpp"
+#include "sam/nav/gln.hpp"
+#include "sam/nn/model_file.hpp"
+
+namespace sam {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_tool;
+
+// The card without what describes the run rather than the model: wall-clock seconds and the
+// thread count (both recorded on purpose).
+nlohmann::json run_free(nlohmann::json j) {
+    if (j.is_object()) {
+        j.erase("seconds");
+        j.erase("threads");
+        for (auto& [k, v] : j.items()) v = run_free(v);
+    } else if (j.is_array()) {
+        for (auto& v : j) v = run_free(v);
+    }
+    return j;
+}
+
+class TrainDeterminism : public ::testing::Test {
+protected:
+    static fs::path dir() { return fs::path(test::binary_dir) / "scratch" / "determinism_train"; }
+    static void SetUpTestSuite() {
+        fs::remove_all(dir());
+        const auto r = run_tool("sam-synth", "--type sketch --seed 7 --count 2 --out " + (dir() / "maps").string(), {},
+                                "det_train");
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+    static void TearDownTestSuite() { fs::remove_all(dir()); }
+
+    static void train(const std::string& command, const std::string& out) {
+        const auto r = run_tool("sam-train-export", "-q " + command + " -o " + (dir() / out).string(), {}, "det_train");
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+
+    // Three runs: --threads 1, again, and --threads 2 (with other OpenMP settings).
+    static void expect_same_model(const std::string& name, const std::string& command) {
+        train(command + " --threads 1", name + "_a.pt");
+        train(command + " --threads 1", name + "_b.pt");
+        {
+            test::ScopedEnv omp("OMP_NUM_THREADS", "1");
+            train(command + " --threads 2", name + "_c.pt");
+        }
+        const auto a = nn::read_model_file((dir() / (name + "_a.pt")).string());
+        ASSERT_FALSE(a.weights.empty());
+        for (const char* other : {"_b.pt", "_c.pt"}) {
+            const auto b = nn::read_model_file((dir() / (name + other)).string());
+            EXPECT_TRUE(a.weights == b.weights) << name << other << ": the weights differ";
+            EXPECT_EQ(run_free(a.card), run_free(b.card)) << name << other;
+        }
+    }
+};
+
+// phi_node: SupCon pre-training, fine-tuning, and tuning beta_cp on a held-out map (the dense
+// scoring of validation runs side by side on --threads threads).
+TEST_F(TrainDeterminism, NodeModelSameSeedSameWeights) {
+    expect_same_model(
+        "node", "node --type sketch --data " + (dir() / "maps").string() +
+                    " --val-maps sketch_000008 --pretrain-steps 3 --finetune-steps 3 --batch 8 --width 0.35 --seed 3");
+}
+
+// phi_edge: one window, SupCon then the assignment loss, (B)/(C) on a held-out map.
+TEST_F(TrainDeterminism, EdgeModelSameSeedSameWeights) {
+    expect_same_model(
+        "edge",
+        "edge --type sketch --data " + (dir() / "maps").string() +
+            " --val-maps sketch_000008 --windows 200 --supcon-steps 3 --steps 3 --batch 4 --width 0.35 --seed 3");
+}
+
+// The GLN (sam-nav's localiser): its card holds no wall-clock time, so the same run gives the
+// same file; another --threads changes only the recorded thread count.
+TEST_F(TrainDeterminism, GlnSameSeedSameBytes) {
+    const std::string command =
+        "gln --variant sls --seed 0 --worlds 1 --val-seed 100000 --val-worlds 1 --routes 1 --epochs 2 "
+        "--feature 8 --hidden 8 --blocks 1 --train-seed 3";
+    train(command + " --threads 1", "gln_a.gln");
+    train(command + " --threads 1", "gln_b.gln");
+    {
+        test::ScopedEnv omp("OMP_NUM_THREADS", "1");
+        train(command + " --threads 2", "gln_c.gln");
+    }
+    const std::string a = test::slurp(dir() / "gln_a.gln");
+    EXPECT_EQ(a, test::slurp(dir() / "gln_b.gln"));
+    const auto ca = nav::Gln::parse(a, "gln_a.gln").card();
+    const auto cc = nav::Gln::parse(test::slurp(dir() / "gln_c.gln"), "gln_c.gln").card();
+    EXPECT_EQ(ca.at("weights_fnv1a64"), cc.at("weights_fnv1a64"));
+    EXPECT_EQ(run_free(ca), run_free(cc));
+}
+
+}  // namespace
+}  // namespace sam
