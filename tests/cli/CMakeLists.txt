@@ -9,3 +9,18 @@ if(SAM_WITH_TORCH)
   sam_add_test(NAME sam_read_determinism_test SOURCES sam_read_determinism_test.cpp LIBS sam_io nlohmann_json::nlohmann_json)
   add_dependencies(sam_read_determinism_test sam-read sam-synth)
 endif()
+
+# The bad-input matrix (issue 16): every tool and input against missing, empty, truncated, corrupt,
+# huge and hostile files; one ctest case per tool or subcommand (bad_input_matrix.py --list shows
+# the cases). /usr/bin/python3 for PIL (python3-pil), which makes the JPEG and TIFF inputs.
+set(SAM_BAD_INPUT_GROUPS sam-annotate.import sam-annotate.export sam-annotate.validate sam-annotate.draw
+    sam-annotate.edit sam-annotate.osm sam-annotate.from-mask sam-annotate.export-geo sam-eval sam-synth sam-nav)
+if(SAM_WITH_TORCH)
+  list(PREPEND SAM_BAD_INPUT_GROUPS sam-read sam-train-export)
+endif()
+foreach(group IN LISTS SAM_BAD_INPUT_GROUPS)
+  add_test(NAME bad_input.${group}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_matrix.py --tools ${CMAKE_BINARY_DIR}/tools
+                   --source ${CMAKE_SOURCE_DIR} --group ${group})
+  set_tests_properties(bad_input.${group} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS bad_input)
+endforeach()
