@@ -8,6 +8,8 @@ int main(int argc, char** argv) {
     CLI::App app{"Synthetic maps with exact ground-truth Scene Action Maps: floor-plans, hand-drawn sketches and\n"
                  "satellite-like images of generated worlds. Writes per map <type>_<seed>.png, .graphml, .geojson\n"
                  "(and _mask.png with --masks) plus manifest.csv into --out, and prints the manifest on stdout.\n"
+                 "manifest.csv is written last and marks a complete dataset; a folder without it holds an\n"
+                 "unfinished (interrupted) run, which a rerun completes without --overwrite.\n"
                  "Deterministic: the same type, seed and size give byte-identical files.\n"
                  "Exit codes: 0 ok, 1 runtime/data error, 2 usage error.",
                  "sam-synth"};
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
     app.add_option("--size", o.render.long_side, "Nominal longer image side in pixels, 200..8000")->capture_default_str();
     app.add_flag("--masks", o.masks, "Also write the free-space mask of each map");
     app.add_flag("--georef", o.georef, "Satellite only: also write <stem>.tif (GeoTIFF, EPSG:32648) and <stem>.osm (OSM XML roads)");
-    app.add_flag("--overwrite", o.overwrite, "Replace existing files");
+    app.add_flag("--overwrite", o.overwrite, "Replace a complete dataset (a folder with manifest.csv)");
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-synth");
         o.type = sam::synth::parse_map_type(type);

@@ -23,6 +23,28 @@ std::string map_stem(MapType type, std::uint64_t seed) {
     return buf;
 }
 
+namespace {
+
+// The layout simplification of a rendering as JSON members for the provenance; empty when
+// there was none, so that maps laid out at the first try keep their bytes.
+std::string layout_retry_json(const LayoutRetry& r) {
+    if (r.rounds == 0) return {};
+    std::string out = ",\"layout_retry\":{\"rounds\":" + std::to_string(r.rounds) + ",\"closed_rooms\":" + std::to_string(r.closed_rooms);
+    if (r.min_gap_px >= 0) out += ",\"min_gap_px\":" + io::format_double(r.min_gap_px);
+    if (r.added_px > 0) out += ",\"added_px\":" + std::to_string(r.added_px);
+    return out + "}";
+}
+
+std::string describe(const LayoutRetry& r) {
+    std::string out = "layout simplified in " + std::to_string(r.rounds) + " round(s)";
+    if (r.closed_rooms > 0) out += ", " + std::to_string(r.closed_rooms) + " room(s) drawn without their door";
+    if (r.min_gap_px >= 0) out += ", node gap relaxed to " + io::format_double(r.min_gap_px) + " px";
+    if (r.added_px > 0) out += ", image grown by " + std::to_string(r.added_px) + " px";
+    return out;
+}
+
+}  // namespace
+
 GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions& options, const std::string& image_name) {
     GeneratedMap m;
     m.type = type;
@@ -50,7 +72,8 @@ GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions&
     p.provenance.tool = "sam-synth";
     p.provenance.version = sam::cli::version();
     p.provenance.parameters = std::string("{\"type\":\"") + to_string(type) + "\",\"seed\":" + std::to_string(seed) +
-                              ",\"long_side\":" + std::to_string(options.long_side) + ",\"world\":\"" + m.world.style + "\"}";
+                              ",\"long_side\":" + std::to_string(options.long_side) + ",\"world\":\"" + m.world.style + "\"" +
+                              layout_retry_json(m.rendering.retry) + "}";
     return m;
 }
 
@@ -64,22 +87,34 @@ std::string manifest_csv(const std::vector<DatasetEntry>& entries) {
 }
 
 std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::function<void(int)>& progress) {
+    namespace fs = std::filesystem;
     if (o.count < 1) throw UsageError("--count must be at least 1");
     if (o.out_dir.empty()) throw UsageError("an output directory is required");
     if (o.render.long_side < 200 || o.render.long_side > 8000) throw UsageError("--size must lie in [200, 8000] px");
     if (o.georef && o.type != MapType::satellite) throw UsageError("--georef applies to satellite maps only");
+    if (o.render.layout_only) throw UsageError("a dataset needs the images: layout_only is for checks");
     std::error_code ec;
-    std::filesystem::create_directories(o.out_dir, ec);
-    if (ec || !std::filesystem::is_directory(o.out_dir))
+    fs::create_directories(o.out_dir, ec);
+    if (ec || !fs::is_directory(o.out_dir))
         throw IoError(o.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
-    const std::filesystem::path dir(o.out_dir);
-    // Refuse up front rather than after writing half a dataset.
-    if (!o.overwrite && std::filesystem::exists(dir / "manifest.csv"))
-        throw IoError((dir / "manifest.csv").string() + ": exists (use --overwrite)");
+    const fs::path dir(o.out_dir);
+    // manifest.csv is written last and marks a complete dataset, which only --overwrite
+    // replaces (refused up front rather than after writing half a dataset). A folder without
+    // it holds an unfinished run (interrupted or failed): the rerun replaces the map files it
+    // writes, which are the same bytes for the same options. Replacing a complete dataset
+    // removes its manifest first, so that an interrupted --overwrite run leaves a folder
+    // marked unfinished, not an old manifest over a mix of old and new maps.
+    const fs::path manifest = dir / "manifest.csv";
+    if (fs::exists(manifest, ec)) {
+        if (!o.overwrite) throw IoError(manifest.string() + ": exists: the folder holds a complete dataset (use --overwrite)");
+        fs::remove(manifest, ec);
+        if (ec) throw IoError(manifest.string() + ": cannot remove the old manifest: " + ec.message());
+    }
     std::vector<DatasetEntry> entries;
     for (int i = 0; i < o.count; ++i) {
         const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(i);
         const std::string stem = map_stem(o.type, seed);
+        const std::string which = std::string(to_string(o.type)) + " seed " + std::to_string(seed);
         DatasetEntry e;
         e.image = stem + ".png";
         e.graphml = stem + ".graphml";
@@ -87,20 +122,30 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
         if (o.masks) e.mask = stem + "_mask.png";
         e.seed = seed;
         e.type = o.type;
-        const GeneratedMap m = generate_map(o.type, seed, o.render, e.image);
+        GeneratedMap m;
+        try {
+            m = generate_map(o.type, seed, o.render, e.image);
+        } catch (const std::exception& x) {
+            throw Error((dir / e.graphml).string() + ": cannot generate " + which + " at --size " +
+                        std::to_string(o.render.long_side) + " (generator bug): " + x.what());
+        }
+        if (m.rendering.retry.rounds > 0) sam::cli::log(1, stem + ": " + describe(m.rendering.retry));
         const auto& sam = m.rendering.gt.sam;
         const auto report = validate(sam);
-        if (!report.valid()) throw Error(stem + ": generated SAM does not validate (generator bug):\n" + report.to_text());
-        io::write_image(m.rendering.image, (dir / e.image).string(), o.overwrite);
-        io::write_graphml(sam, (dir / e.graphml).string(), o.overwrite);
-        io::write_all((dir / e.geometry).string(), world_to_geojson(m.world, &m.rendering.gt), o.overwrite);
-        if (o.masks) io::write_image(m.rendering.free_mask, (dir / e.mask).string(), o.overwrite);
+        if (!report.valid())
+            throw Error((dir / e.graphml).string() + ": generated SAM of " + which + " does not validate (generator bug):\n" +
+                        report.to_text());
+        // Files of an unfinished run in this folder are replaced (see above).
+        io::write_image(m.rendering.image, (dir / e.image).string(), true);
+        io::write_graphml(sam, (dir / e.graphml).string(), true);
+        io::write_all((dir / e.geometry).string(), world_to_geojson(m.world, &m.rendering.gt), true);
+        if (o.masks) io::write_image(m.rendering.free_mask, (dir / e.mask).string(), true);
         if (o.georef) {
             e.geotiff = stem + ".tif";
             e.osm = stem + ".osm";
             const GeoReference g = georeference_for(m.world);
-            write_geotiff(m.rendering.image, m.rendering.transform, m.world, g, (dir / e.geotiff).string(), o.overwrite);
-            io::write_all((dir / e.osm).string(), world_to_osm_xml(m.world, g), o.overwrite);
+            write_geotiff(m.rendering.image, m.rendering.transform, m.world, g, (dir / e.geotiff).string(), true);
+            io::write_all((dir / e.osm).string(), world_to_osm_xml(m.world, g), true);
         }
         e.width = m.rendering.image.cols;
         e.height = m.rendering.image.rows;
@@ -109,7 +154,7 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
         entries.push_back(e);
         if (progress) progress(i);
     }
-    io::write_all((dir / "manifest.csv").string(), manifest_csv(entries), o.overwrite);
+    io::write_all(manifest.string(), manifest_csv(entries), o.overwrite);
     return entries;
 }
 

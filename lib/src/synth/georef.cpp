@@ -5,10 +5,12 @@
 #include <memory>
 #include <sstream>
 
+#include <cpl_vsi.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
 #include "sam/error.hpp"
+#include "sam/io/file.hpp"
 
 namespace sam::synth {
 
@@ -40,9 +42,12 @@ void write_geotiff(const cv::Mat& image, const Transform& T, const World& w, con
     GDALAllRegister();
     GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
     if (!drv) throw Error("synth: GDAL has no GTiff driver");
-    const std::string tmp = path + ".tmp-synth";
+    // Encoded in GDAL's memory file system, then written through io::write_all: one atomic
+    // writer for every output, whose temporary file an interrupt removes.
+    char name[64];
+    std::snprintf(name, sizeof name, "/vsimem/sam-synth-%p.tif", static_cast<const void*>(&image));
     const char* opts[] = {"COMPRESS=DEFLATE", "PHOTOMETRIC=RGB", nullptr};
-    GDALDataset* ds = drv->Create(tmp.c_str(), image.cols, image.rows, 3, GDT_Byte, const_cast<char**>(opts));
+    GDALDataset* ds = drv->Create(name, image.cols, image.rows, 3, GDT_Byte, const_cast<char**>(opts));
     if (!ds) throw IoError(path + ": cannot create GeoTIFF");
     // pixel (col, row) -> world: x = col / s, y = height - row / s (T is north_up).
     const Vec2 o = T.to_pixel({0, 0});
@@ -62,16 +67,11 @@ void write_geotiff(const cv::Mat& image, const Transform& T, const World& w, con
                                                 GDT_Byte, 0, 0) == CE_None;
     }
     GDALClose(ds);
-    std::error_code ec;
-    if (!ok) {
-        std::filesystem::remove(tmp, ec);
-        throw IoError(path + ": writing the GeoTIFF failed");
-    }
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw IoError(path + ": cannot move the GeoTIFF into place");
-    }
+    vsi_l_offset size = 0;
+    GByte* data = VSIGetMemFileBuffer(name, &size, TRUE);  // takes the buffer and unlinks the memory file
+    std::unique_ptr<GByte, decltype(&VSIFree)> owned(data, &VSIFree);
+    if (!ok || !data) throw IoError(path + ": writing the GeoTIFF failed");
+    io::write_all(path, std::string(reinterpret_cast<const char*>(data), static_cast<std::size_t>(size)), overwrite);
     (void)w;
 }
 

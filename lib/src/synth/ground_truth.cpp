@@ -9,6 +9,7 @@
 
 #include "geom.hpp"
 #include "sam/error.hpp"
+#include "sam/graph/validate.hpp"
 
 namespace sam::synth {
 
@@ -124,6 +125,7 @@ GroundTruth derive_ground_truth(const World& w) {
             gt.centres.push_back(centre);
             const int via = static_cast<int>(gt.centres.size()) - 1;
             GtNode a;
+            a.door = di;
             a.corridor = static_cast<int>(c);
             a.s_centre = d.s;
             a.dir = -1;
@@ -139,6 +141,7 @@ GroundTruth derive_ground_truth(const World& w) {
             stem.axis = nrm;
             stem.cluster = via;
             stem.role = "door-stem";
+            stem.door = di;
             GtNode dest;
             dest.kind = NodeKind::destination;
             // A little beyond the room centre, away from the door (annotators click into the room).
@@ -147,6 +150,7 @@ GroundTruth derive_ground_truth(const World& w) {
             dest.fixed = room.centre + nrm * (0.2 * hv);
             dest.axis = -nrm;
             dest.role = "room";
+            dest.door = di;
             const int na = add_node(a), nb = add_node(b), ns = add_node(stem), nd = add_node(dest);
             cluster_edges({na, nb, ns}, {-t, t, nrm}, via);
             add_edge(ns, nd, kForward, 1, -1);
@@ -176,6 +180,22 @@ PlacedGroundTruth place_ground_truth(const GroundTruth& gt, const World& w, cons
     const std::size_t n = gt.nodes.size();
     std::vector<Vec2> world(n), pixel(n);
     std::vector<double> s_of(n, kNaN);
+    GraphProps image;
+    image.image_width = o.image_width;
+    image.image_height = o.image_height;
+    const bool bounded = o.image_width > 0 && o.image_height > 0;
+    auto inside = [&](const Vec2& p, double border) {
+        return inside_image(image, p.x() - border, p.y() - border) && inside_image(image, p.x() + border, p.y() + border);
+    };
+    // Every broken rule is collected (not only the first), so that a renderer can leave out
+    // all the features involved at once.
+    std::vector<std::pair<int, int>> conflicts;
+    std::string first;
+    auto conflict = [&](std::size_t a, std::size_t b, const std::string& what) {
+        if (conflicts.empty()) first = what;
+        conflicts.emplace_back(static_cast<int>(a), static_cast<int>(b));
+    };
+    auto role = [&](std::size_t i) { return gt.nodes[i].role; };
     for (std::size_t i = 0; i < n; ++i) {
         const GtNode& g = gt.nodes[i];
         if (g.corridor < 0) {
@@ -190,29 +210,61 @@ PlacedGroundTruth place_ground_truth(const GroundTruth& gt, const World& w, cons
             const Vec2 qc = T.to_pixel(pc);
             auto f = [&](double s) { return (T.to_pixel(polyline_point(c.line, s)) - qc).norm() - r_px; };
             double lo = g.s_centre, hi = g.dir > 0 ? len : 0.0;
-            if (f(hi) < 0) throw Error("synth: corridor too short for its changepoints in this rendering");
+            if (f(hi) < 0) {
+                conflict(i, i, "synth: corridor too short for its changepoints in this rendering (" + g.role + " node)");
+                lo = hi;
+            }
             for (int it = 0; it < 50; ++it) {
                 const double mid = (lo + hi) / 2;
                 (f(mid) < 0 ? lo : hi) = mid;
             }
             s_of[i] = (lo + hi) / 2;
+            if (bounded && !inside(T.to_pixel(polyline_point(c.line, s_of[i])), 0.0)) {
+                // Further along the corridor, away from the cluster centre, to the first point
+                // border_px inside the image, else to the first inside at all (steps of 1/400
+                // of the rest: deterministic).
+                const double end = g.dir > 0 ? len : 0.0, step = (end - s_of[i]) / 400.0;
+                double barely = kNaN;
+                for (int q = 1; q <= 400; ++q) {
+                    const double s = s_of[i] + step * q;
+                    const Vec2 p = T.to_pixel(polyline_point(c.line, s));
+                    if (inside(p, o.border_px)) {
+                        barely = kNaN;
+                        s_of[i] = s;
+                        break;
+                    }
+                    if (std::isnan(barely) && inside(p, 0.0)) barely = s;
+                }
+                if (!std::isnan(barely)) s_of[i] = barely;
+            }
             world[i] = polyline_point(c.line, s_of[i]);
         }
         pixel[i] = T.to_pixel(world[i]);
+        if (bounded && !inside(pixel[i], 0.0))
+            conflict(i, i, "synth: " + g.role + " node outside the " + std::to_string(o.image_width) + " x " +
+                               std::to_string(o.image_height) + " image");
     }
     // Spacing: nodes keep their order along each corridor and stay apart.
     for (const auto& chain : gt.chains) {
         for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
             const auto a = static_cast<std::size_t>(chain[i]), b = static_cast<std::size_t>(chain[i + 1]);
-            if (!(s_of[a] < s_of[b])) throw Error("synth: changepoints out of order along a corridor");
-            if ((pixel[a] - pixel[b]).norm() < o.min_gap_px) throw Error("synth: changepoints closer than the minimum gap");
+            if (!(s_of[a] < s_of[b]))
+                conflict(a, b, "synth: changepoints " + role(a) + ", " + role(b) + " out of order along a corridor");
+            else if ((pixel[a] - pixel[b]).norm() < o.min_gap_px)
+                conflict(a, b, "synth: changepoints " + role(a) + ", " + role(b) + " closer than the minimum gap (" +
+                                   std::to_string((pixel[a] - pixel[b]).norm()) + " px)");
         }
     }
-    for (const auto& e : gt.edges)
-        if ((pixel[static_cast<std::size_t>(e.src)] - pixel[static_cast<std::size_t>(e.dst)]).norm() < o.min_gap_px)
-            throw Error("synth: cluster nodes " + gt.nodes[static_cast<std::size_t>(e.src)].role + " -> " +
-                        gt.nodes[static_cast<std::size_t>(e.dst)].role + " closer than the minimum gap (" +
-                        std::to_string((pixel[static_cast<std::size_t>(e.src)] - pixel[static_cast<std::size_t>(e.dst)]).norm()) + " px)");
+    for (const auto& e : gt.edges) {
+        const auto a = static_cast<std::size_t>(e.src), b = static_cast<std::size_t>(e.dst);
+        if ((pixel[a] - pixel[b]).norm() < o.min_gap_px)
+            conflict(a, b, "synth: cluster nodes " + role(a) + " -> " + role(b) + " closer than the minimum gap (" +
+                               std::to_string((pixel[a] - pixel[b]).norm()) + " px)");
+    }
+    if (!conflicts.empty()) {
+        const std::string what = conflicts.size() == 1 ? first : first + " and " + std::to_string(conflicts.size() - 1) + " more";
+        throw PlacementError(what, std::move(conflicts));
+    }
 
     Sam& sam = out.sam;
     for (std::size_t i = 0; i < n; ++i) {

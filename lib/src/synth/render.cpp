@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,29 +18,98 @@ namespace sam::synth {
 namespace {
 constexpr double pi = std::numbers::pi;
 
-// Fits a transform and places the ground truth, weakening the warp until the clusters keep
-// their spacing (the last attempt has no warp at all).
-template <typename MakeWarp>
-std::pair<Transform, PlacedGroundTruth> fit_and_place(const World& w, const GroundTruth& gt, MakeWarp make_warp,
-                                                      double rotation, int long_side, int margin, int min_short,
-                                                      int& width, int& height) {
-    const auto pts = raster::extent_points(w);
-    for (int attempt = 0;; ++attempt) {
-        Warp warp = attempt < 6 ? make_warp(attempt) : Warp{};
-        Transform T = Transform::fit(pts, warp, rotation, long_side, margin, min_short, width, height);
-        try {
-            auto placed = place_ground_truth(gt, w, T);
-            return {T, std::move(placed)};
-        } catch (const Error&) {
-            if (attempt >= 6) throw;
+// Layout constants in pixels (margins, the shorter image side, the node gap, the sketch's
+// corridor width) were chosen for the default long side of 1000 px; below it they shrink in
+// proportion, so that a small map is the same map, smaller (above it they stay as they are).
+double size_factor(const RenderOptions& o) { return std::min(1.0, o.long_side / 1000.0); }
+int scaled(int px, double f) { return f >= 1.0 ? px : std::max(1, static_cast<int>(std::lround(px * f))); }
+
+// Leaves the doors of the given rooms out of a world (the rooms become closed blocks).
+void close_rooms(World& w, const std::set<int>& rooms) {
+    if (rooms.empty()) return;
+    std::vector<int> remap(w.doors.size(), -1);
+    std::vector<Door> kept;
+    for (std::size_t d = 0; d < w.doors.size(); ++d) {
+        if (rooms.count(w.doors[d].room)) continue;
+        remap[d] = static_cast<int>(kept.size());
+        kept.push_back(w.doors[d]);
+    }
+    for (auto& room : w.rooms)
+        if (room.door >= 0) room.door = remap[static_cast<std::size_t>(room.door)];
+    w.doors = std::move(kept);
+}
+
+// The rooms whose doors to leave out after a placement conflict: a conflict that involves a
+// door cluster's node closes that door's room (of two doors, the room numbered later).
+std::set<int> rooms_in_conflict(const World& w, const GroundTruth& gt, const PlacementError& e) {
+    std::set<int> rooms;
+    for (const auto& [a, b] : e.conflicts()) {
+        const int da = gt.nodes[static_cast<std::size_t>(a)].door, db = gt.nodes[static_cast<std::size_t>(b)].door;
+        if (da < 0 && db < 0) continue;
+        const int ra = da >= 0 ? w.doors[static_cast<std::size_t>(da)].room : -1;
+        const int rb = db >= 0 ? w.doors[static_cast<std::size_t>(db)].room : -1;
+        if (rooms.count(ra) || rooms.count(rb)) continue;
+        rooms.insert(std::max(ra, rb));
+    }
+    return rooms;
+}
+
+// A rendering's geometry: the world as drawn, world -> pixel transform, image size and the
+// placed ground truth.
+struct Layout {
+    World world;
+    Transform transform;
+    int width = 0, height = 0;
+    PlacedGroundTruth gt;
+    LayoutRetry retry;
+};
+
+// Places the ground truth in the layouts make(attempt, closed_rooms, layout) sets up (world,
+// transform, size) for attempt = 0 .. attempts-1: the renderer's own sequence, e.g. a
+// weakening warp; the first that keeps the rules wins. When the last attempt still breaks
+// them, the layout is simplified deterministically and the sequence starts over: first the
+// doors involved are left out (their rooms become closed blocks), and when no door is
+// involved, the node gap is halved (down to 0: then only the order along corridors counts,
+// which a similarity transform of the world always keeps). Seeds whose first sequence works
+// are laid out exactly as before the simplifications existed.
+template <typename Make>
+Layout place_layout(int attempts, double min_gap_px, Make make) {
+    std::set<int> closed;
+    double gap = min_gap_px;
+    for (int round = 0;; ++round) {
+        Layout layout;
+        for (int attempt = 0; attempt < attempts; ++attempt) {
+            make(attempt, closed, layout);
+            const GroundTruth gt = derive_ground_truth(layout.world);
+            PlaceOptions po;
+            po.min_gap_px = gap;
+            po.image_width = layout.width;
+            po.image_height = layout.height;
+            try {
+                layout.gt = place_ground_truth(gt, layout.world, layout.transform, po);
+                layout.retry.rounds = round;
+                layout.retry.closed_rooms = static_cast<int>(closed.size());
+                layout.retry.min_gap_px = gap < min_gap_px ? gap : -1.0;
+                return layout;
+            } catch (const PlacementError& e) {
+                if (attempt + 1 < attempts) continue;
+                const auto more = rooms_in_conflict(layout.world, gt, e);
+                if (!more.empty()) {
+                    closed.insert(more.begin(), more.end());
+                } else if (gap > 0.0) {
+                    gap = gap > 0.5 ? gap / 2 : 0.0;
+                } else {
+                    throw Error(std::string("synth: cannot lay out the map: ") + e.what());
+                }
+            }
         }
     }
 }
 
-void set_props(Rendering& r, MapType type) {
+void set_props(Rendering& r, MapType type, cv::Size size) {
     auto& p = r.gt.sam.props();
-    p.image_width = r.image.cols;
-    p.image_height = r.image.rows;
+    p.image_width = size.width;
+    p.image_height = size.height;
     p.map_type = to_string(type);
 }
 
@@ -147,51 +217,55 @@ Rendering render(MapType type, const World& world, std::uint64_t seed, const Ren
 Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions& o) {
     if (w.kind != WorldKind::indoor) throw Error("synth: sketches are rendered from indoor worlds");
     Rng rng(Rng::mix(seed, 11));
+    const double fs = size_factor(o);
     double rot = 0;
     if (w.height > w.width * 1.15 && rng.chance(0.75)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
     if (rng.chance(0.3)) rot += rng.uniform(-0.45, 0.45);
     const int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.86, 1.0)));
-    const int margin = rng.integer(15, 60);
+    const int margin = scaled(rng.integer(15, 60), fs);
     const double strength = rng.uniform(1.15, 1.6), shear = rng.uniform(0.1, 0.35);
-    // Sketchers draw corridors wide: aim at a median corridor of 28-48 px.
+    // Sketchers draw corridors wide: aim at a median corridor of 32-52 px (at 1000 px).
     std::vector<double> widths;
     for (const auto& c : w.corridors) widths.push_back(c.width);
     std::sort(widths.begin(), widths.end());
     const double approx_scale = (long_side - 2.0 * margin) / std::max(w.width, w.height);
-    const double widen = std::clamp(rng.uniform(32.0, 52.0) / (widths[widths.size() / 2] * approx_scale), 1.0, 2.5);
+    const double widen = std::clamp(rng.uniform(32.0, 52.0) * fs / (widths[widths.size() / 2] * approx_scale), 1.0, 2.5);
     const double keep_door_p = rng.uniform(0.35, 0.8);
     const std::uint64_t world_seed = Rng::mix(seed, 13);
     Rng warp_rng(Rng::mix(seed, 12));
-    int W = 0, H = 0;
-    World sw;
-    Transform T;
-    PlacedGroundTruth placed;
-    for (int attempt = 0;; ++attempt) {
+    // The warp weakens over 8 attempts (the last has none) until the clusters keep their spacing.
+    Layout lay = place_layout(8, 6.0 * fs, [&](int attempt, const std::set<int>& closed, Layout& l) {
         const double fa = attempt < 7 ? std::pow(0.6, attempt) : 0.0;
         Rng room_rng(world_seed);
-        sw = sketch_world(w, 1 + (widen - 1) * fa, keep_door_p, room_rng);
-        const Warp warp = fa > 0 ? Warp::random(warp_rng, sw.width, sw.height, 1 + (strength - 1) * fa, shear * fa) : Warp{};
-        T = Transform::fit(raster::extent_points(sw), warp, rot, long_side, margin, 380, W, H);
-        try {
-            placed = place_ground_truth(derive_ground_truth(sw), sw, T);
-            break;
-        } catch (const Error&) {
-            if (fa == 0.0) throw;
-        }
-    }
+        l.world = sketch_world(w, 1 + (widen - 1) * fa, keep_door_p, room_rng);
+        close_rooms(l.world, closed);
+        const Warp warp = fa > 0 ? Warp::random(warp_rng, l.world.width, l.world.height, 1 + (strength - 1) * fa, shear * fa) : Warp{};
+        l.transform = Transform::fit(raster::extent_points(l.world), warp, rot, long_side, margin, scaled(380, fs), l.width,
+                                     l.height);
+    });
+    const World& sw = lay.world;
+    const Transform& T = lay.transform;
+    const int W = lay.width, H = lay.height;
     Rendering r;
     r.type = MapType::sketch;
     r.transform = T;
-    r.gt = std::move(placed);
+    r.gt = std::move(lay.gt);
+    r.retry = lay.retry;
     const cv::Size size(W, H);
+    if (o.layout_only) {
+        set_props(r, MapType::sketch, size);
+        return r;
+    }
     r.free_mask = raster::free_mask(sw, T, size, {true, false});
     const int paper = rng.integer(244, 255);
     r.image = cv::Mat(size, CV_8UC3, cv::Scalar(paper, paper, paper));
 
     draw::PenStyle pen;
-    pen.thickness = rng.uniform(2.3, 4.6);
-    pen.thickness_jitter = rng.uniform(0.3, 1.2);
-    pen.wobble = rng.uniform(0.4, 1.8);
+    // Pens and hatching thin out on small maps, but no further than 0.4x (a line stays visible).
+    const double pen_f = std::max(0.4, fs);
+    pen.thickness = rng.uniform(2.3, 4.6) * pen_f;
+    pen.thickness_jitter = rng.uniform(0.3, 1.2) * pen_f;
+    pen.wobble = rng.uniform(0.4, 1.8) * pen_f;
     const int ink = rng.integer(5, 55);
     pen.colour = cv::Scalar(ink + rng.integer(0, 25), ink, ink);
 
@@ -213,11 +287,11 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
         if (roi.area() < 20) return;
         const double angle = base_angle + rng.uniform(-0.25, 0.25) + (rng.chance(0.15) ? pi / 2 : 0.0);
         draw::PenStyle hp = pen;
-        hp.thickness = std::max(1.5, pen.thickness * rng.uniform(0.6, 0.9));
-        draw::hatch(r.image, m, roi, angle, rng.uniform(9.0, 22.0), hp, rng);
+        hp.thickness = std::max(1.5 * pen_f, pen.thickness * rng.uniform(0.6, 0.9));
+        draw::hatch(r.image, m, roi, angle, rng.uniform(9.0, 22.0) * pen_f, hp, rng);
     };
     for (std::size_t i = 0; i < contours.size(); ++i) {
-        if (hier[i][3] < 0 || cv::contourArea(contours[i]) < 150 || !rng.chance(hatch_p)) continue;
+        if (hier[i][3] < 0 || cv::contourArea(contours[i]) < 150 * fs * fs || !rng.chance(hatch_p)) continue;
         cv::Mat block(size, CV_8UC1, cv::Scalar(0));
         cv::drawContours(block, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED);
         hatch_block(block);
@@ -261,7 +335,7 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
             const Vec2 a = T.to_pixel(p + n * (cc.width / 2)), b = T.to_pixel(p - n * (cc.width / 2));
             const Vec2 out = T.direction(p, t).normalized();
             raster::polyline(r.image, {a + out * 1.0, b + out * 1.0}, false, paper_c, static_cast<int>(pen.thickness + 4));
-            draw::squiggle(r.image, a, b, out, rng.uniform(4.0, 9.0), pen, rng);
+            draw::squiggle(r.image, a, b, out, rng.uniform(4.0, 9.0) * pen_f, pen, rng);
         }
     }
     for (const auto& d : sw.doors) {
@@ -272,40 +346,52 @@ Rendering render_sketch(const World& w, std::uint64_t seed, const RenderOptions&
         const Vec2 n = geom::perp(t) * d.side;
         const Vec2 m = c + n * (cc.width / 2 + sw.wall / 2);
         const Vec2 a = T.to_pixel(m - t * (d.width / 2)), b = T.to_pixel(m + t * (d.width / 2));
-        draw::squiggle(r.image, a, b, T.direction(m, -n).normalized(), rng.uniform(2.0, 4.0), pen, rng);
+        draw::squiggle(r.image, a, b, T.direction(m, -n).normalized(), rng.uniform(2.0, 4.0) * pen_f, pen, rng);
     }
     // Phone-camera / app export: JPEG artefacts.
     std::vector<unsigned char> buf;
     cv::imencode(".jpg", r.image, buf, {cv::IMWRITE_JPEG_QUALITY, rng.integer(70, 92)});
     r.image = cv::imdecode(buf, cv::IMREAD_COLOR);
-    set_props(r, MapType::sketch);
+    set_props(r, MapType::sketch, size);
     return r;
 }
 
 // ---------------------------------------------------------------------------------------
 // CAD-like floor-plan
 
-Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptions& o) {
-    if (w.kind != WorldKind::indoor) throw Error("synth: floor-plans are rendered from indoor worlds");
+Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderOptions& o) {
+    if (world.kind != WorldKind::indoor) throw Error("synth: floor-plans are rendered from indoor worlds");
     Rng rng(Rng::mix(seed, 21));
-    const GroundTruth gt = derive_ground_truth(w);
+    const double fs = size_factor(o);
     double rot = 0;
-    if (w.height > w.width * 1.15 ? rng.chance(0.6) : rng.chance(0.1)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
-    const int margin = rng.integer(45, 90);
+    if (world.height > world.width * 1.15 ? rng.chance(0.6) : rng.chance(0.1)) rot = (rng.chance(0.5) ? 1 : -1) * pi / 2;
+    const int margin = scaled(rng.integer(45, 90), fs);
     // Varied resolution, but no closer than about 24 px per metre (tiny floors stay small).
     const double max_ppm = rng.uniform(16.0, 26.0);
     // ... and no coarser than 7 px per metre (big floors get bigger images, up to 1.6x).
-    const double extent = std::max(w.width, w.height);
+    const double extent = std::max(world.width, world.height);
     int long_side = static_cast<int>(std::lround(o.long_side * rng.uniform(0.75, 1.3)));
     long_side = std::max(long_side, std::min(static_cast<int>(o.long_side * 1.6), static_cast<int>(extent * 7.0) + 2 * margin));
     long_side = std::min(long_side, static_cast<int>(extent * max_ppm) + 2 * margin);
-    int W = 0, H = 0;
-    auto [T, placed] = fit_and_place(w, gt, [](int) { return Warp{}; }, rot, long_side, margin, 420, W, H);
+    Layout lay = place_layout(1, 6.0 * fs, [&](int, const std::set<int>& closed, Layout& l) {
+        l.world = world;
+        close_rooms(l.world, closed);
+        l.transform = Transform::fit(raster::extent_points(l.world), Warp{}, rot, long_side, margin, scaled(420, fs), l.width,
+                                     l.height);
+    });
+    const World& w = lay.world;
+    const Transform& T = lay.transform;
+    const int W = lay.width, H = lay.height;
     Rendering r;
     r.type = MapType::floorplan;
     r.transform = T;
-    r.gt = std::move(placed);
+    r.gt = std::move(lay.gt);
+    r.retry = lay.retry;
     const cv::Size size(W, H);
+    if (o.layout_only) {
+        set_props(r, MapType::floorplan, size);
+        return r;
+    }
     r.free_mask = raster::free_mask(w, T, size, {true, true});
     const double s = T.scale();
     auto P = [&](const Vec2& p) { return T.to_pixel(p); };
@@ -495,7 +581,7 @@ Rendering render_floorplan(const World& w, std::uint64_t seed, const RenderOptio
         std::snprintf(buf, sizeof buf, "%.2f", bb.width / s);
         draw::centred_text(r.image, buf, Vec2(bb.x + bb.width / 2.0, y - 7), 60, font, 0.3, 0.4, text_c, 1);
     }
-    set_props(r, MapType::floorplan);
+    set_props(r, MapType::floorplan, size);
     return r;
 }
 

@@ -52,15 +52,48 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
     const GroundTruth gt = derive_ground_truth(w);
     // About 0.45-1.0 px per metre, like the reference crops (roads 5-12 px wide).
     const double s = std::min(1.0, o.long_side * rng.uniform(0.55, 1.0) / std::max(w.width, w.height));
-    const int W = static_cast<int>(std::ceil(w.width * s)), H = static_cast<int>(std::ceil(w.height * s));
-    const cv::Size size(W, H);
+    int W = static_cast<int>(std::ceil(w.width * s)), H = static_cast<int>(std::ceil(w.height * s));
     Rendering r;
     r.type = MapType::satellite;
     r.transform = Transform::north_up(s, w.height);
     const Transform& T = r.transform;
+    // Roads have no doors to leave out. When the ground truth breaks the rules, the image
+    // first gains a row and a column (the world's extent, up to ceil(), then lies inside it
+    // even by the validator's half-pixel rule: a road end where a road leaves the map at a
+    // shallow angle), then the node gap is halved down to 0.
+    const double fs = std::min(1.0, o.long_side / 1000.0);
     PlaceOptions po;
-    po.min_gap_px = 4.0;
-    r.gt = place_ground_truth(gt, w, T, po);
+    po.min_gap_px = 4.0 * fs;
+    po.image_width = W;
+    po.image_height = H;
+    for (int round = 0;; ++round) {
+        try {
+            r.gt = place_ground_truth(gt, w, T, po);
+            if (round > 0) {
+                r.retry.rounds = round;
+                r.retry.added_px = po.image_width - W;
+                if (po.min_gap_px < 4.0 * fs) r.retry.min_gap_px = po.min_gap_px;
+            }
+            break;
+        } catch (const PlacementError& e) {
+            if (po.image_width == W) {
+                ++po.image_width;
+                ++po.image_height;
+            } else if (po.min_gap_px > 0.0) {
+                po.min_gap_px = po.min_gap_px > 0.5 ? po.min_gap_px / 2 : 0.0;
+            } else {
+                throw Error(std::string("synth: cannot lay out the map: ") + e.what());
+            }
+        }
+    }
+    W = po.image_width;
+    H = po.image_height;
+    const cv::Size size(W, H);
+    auto& props = r.gt.sam.props();
+    props.image_width = W;
+    props.image_height = H;
+    props.map_type = "satellite";
+    if (o.layout_only) return r;
     r.free_mask = raster::free_mask(w, T, size, {false, false});
     auto P = [&](const Vec2& p) { return T.to_pixel(p); };
     auto poly_px = [&](const std::vector<Vec2>& poly) { return raster::to_pixels(poly, T, true); };
@@ -233,10 +266,6 @@ Rendering render_satellite(const World& w, std::uint64_t seed, const RenderOptio
         }
     }
     r.image = img;
-    auto& p = r.gt.sam.props();
-    p.image_width = W;
-    p.image_height = H;
-    p.map_type = "satellite";
     return r;
 }
 

@@ -48,11 +48,14 @@ struct DatasetEntry {
 // File stem of a map: "<type>_<seed, 6+ digits>".
 std::string map_stem(MapType type, std::uint64_t seed);
 
-// Writes every map (PNG, GraphML, GeoJSON [, mask PNG] [, GeoTIFF, OSM]) and
+// Writes every map (PNG, GraphML, GeoJSON [, mask PNG] [, GeoTIFF, OSM]) and, last,
 // DIR/manifest.csv (columns: image,graphml,geometry,mask,seed,type,width,height,nodes,edges,
-// geotiff,osm; optional files empty when not written). Creates out_dir. Each file
-// is written atomically; an existing file is an IoError unless overwrite. progress(i) is
-// called after map i (may be empty).
+// geotiff,osm; optional files empty when not written). Creates out_dir. Each file is
+// written atomically. The manifest marks a complete dataset: an existing one is an IoError
+// unless overwrite (checked before any work), and overwrite removes it first. A folder
+// without one holds an unfinished run, whose map files are replaced. A map that cannot be
+// generated is an Error naming its type, seed and size. progress(i) is called after map i
+// (may be empty).
 std::vector<DatasetEntry> write_dataset(const DatasetOptions& options,
                                         const std::function<void(int)>& progress = {});
 

@@ -22,8 +22,8 @@ struct GeoReference {
 GeoReference georeference_for(const World& world);
 
 // Writes image (8-bit BGR) as an RGB GeoTIFF whose geotransform and CRS follow the north-up
-// rendering transform T and ref. Atomic (temporary file + rename); an existing file is an
-// IoError unless overwrite.
+// rendering transform T and ref. Encoded in memory, written atomically with io::write_all;
+// an existing file is an IoError unless overwrite.
 void write_geotiff(const cv::Mat& image, const Transform& transform, const World& world, const GeoReference& ref,
                    const std::string& path, bool overwrite);
 

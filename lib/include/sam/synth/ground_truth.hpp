@@ -10,8 +10,10 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sam/error.hpp"
 #include "sam/graph/sam.hpp"
 #include "sam/synth/transform.hpp"
 #include "sam/synth/world.hpp"
@@ -31,6 +33,7 @@ struct GtNode {
     Vec2 fixed{0, 0};        // world position when corridor == -1
     Vec2 axis{1, 0};         // world unit vector: outward heading (away from its cluster centre)
     int cluster = -1;        // index into GroundTruth::centres, -1 = none (destination)
+    int door = -1;           // index into World::doors for the four nodes of a door cluster
     std::string role;        // "arm", "corner", "door", "door-stem", "dead-end", "exit", "room"
 };
 
@@ -70,13 +73,35 @@ struct PlacedGroundTruth {
 
 struct PlaceOptions {
     double min_gap_px = 6.0;     // consecutive nodes along a corridor at least this far apart
+    // With an image size (> 0), a node the validator would find outside the image
+    // (sam::inside_image) is moved along its corridor, towards its cluster's other side, until
+    // it lies at least border_px inside (a road end where the road leaves the map at a shallow
+    // angle); nodes already inside stay where they are.
+    int image_width = 0, image_height = 0;
+    double border_px = 1.0;
+};
+
+// Placement broke a rule (spacing, order along a corridor, a node outside the image).
+// conflicts() lists every broken rule as the pair of ground-truth node indices involved
+// (a == b for a rule about one node), so that a renderer can leave out the features they
+// belong to (doors) and place again; what() describes the first.
+class PlacementError : public Error {
+public:
+    PlacementError(const std::string& what, std::vector<std::pair<int, int>> conflicts)
+        : Error(what), m_conflicts(std::move(conflicts)) {}
+    const std::vector<std::pair<int, int>>& conflicts() const { return m_conflicts; }
+
+private:
+    std::vector<std::pair<int, int>> m_conflicts;
 };
 
 // Places the nodes through the transform, assigns heading slots in pixel space (slot 0 =
 // heading whose upright angle lies in [-150, 30) degrees, i.e. roughly east / south-east /
 // south: the satellite reference uses south-going slot 0; destinations always 0) and builds
-// the SAM. Node ids n0.., edge ids e0... Node geo_x/geo_y = world metres. Throws sam::Error
-// when the placement breaks the spacing (a warp too strong): callers retry with another warp.
+// the SAM. Node ids n0.., edge ids e0... Node geo_x/geo_y = world metres. Throws
+// PlacementError when the placement breaks the spacing (a warp too strong, features finer
+// than the rendering's resolution) or leaves a node outside the image: callers retry with
+// another warp or a simpler world.
 PlacedGroundTruth place_ground_truth(const GroundTruth& gt, const World& world, const Transform& transform,
                                      const PlaceOptions& options = {});
 

@@ -22,6 +22,18 @@ MapType parse_map_type(const std::string& name);
 
 struct RenderOptions {
     int long_side = 1000;  // nominal longer image side, pixels (each map varies around it)
+    // Stop once the ground truth is placed: the SAM (with the image size) as the full
+    // rendering would have it, but no image and no mask. For checks over many seeds.
+    bool layout_only = false;
+};
+
+// How a rendering's layout was simplified so that its ground truth keeps the placement rules
+// (PlacementError), recorded in the SAM's provenance. All zero / -1 when it needed nothing.
+struct LayoutRetry {
+    int rounds = 0;           // times the renderer's layout sequence started over
+    int closed_rooms = 0;     // rooms drawn without their door (their door stays in the world)
+    double min_gap_px = -1;   // the node gap it had to relax to; -1 = the renderer's own
+    int added_px = 0;         // columns and rows added to the image (satellite)
 };
 
 struct Rendering {
@@ -30,10 +42,15 @@ struct Rendering {
     cv::Mat free_mask;   // 8-bit, 255 where the rendering shows navigable free space
     Transform transform; // world metres -> pixels
     PlacedGroundTruth gt;
+    LayoutRetry retry;
 };
 
-// Each renderer is deterministic in (world, seed, options); the SAM validates (a renderer
-// throws sam::Error if it cannot place the ground truth, which would be a generator bug).
+// Each renderer is deterministic in (world, seed, options); the SAM validates. Layout
+// constants in pixels (margins, node gap, ...) shrink in proportion below a long side of
+// 1000 px. Where the ground truth cannot keep its spacing at the rendering's resolution,
+// the renderer simplifies the layout deterministically (doors left out, then a smaller
+// node gap; Rendering::retry says how); it throws sam::Error only if even that fails, which
+// would be a generator bug.
 Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderOptions& options = {});
 Rendering render_sketch(const World& world, std::uint64_t seed, const RenderOptions& options = {});
 Rendering render_satellite(const World& world, std::uint64_t seed, const RenderOptions& options = {});
