@@ -1,10 +1,14 @@
 // sam-read --stage nodes as a pipeline tool: file or stdin in, GraphML out, exit codes.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <csignal>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +18,7 @@
 #include "sam_test_paths.hpp"
 
 namespace fs = std::filesystem;
+extern char** environ;
 
 namespace {
 struct SamRead : ::testing::Test {
@@ -149,4 +154,78 @@ TEST_F(SamRead, ScaleReadsAResampledMapInItsOwnPixels) {
     EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --scale 2 --scores " + d + "/s.png " + d + "/map.png"), 2);
     EXPECT_EQ(run("--model " + d + "/m.pt --scale 0.1 " + d + "/map.png -o " + d + "/tiny.graphml"), 1);  // 9 x 6 px
     EXPECT_FALSE(fs::exists(dir / "tiny.graphml"));
+}
+
+namespace {
+std::vector<std::string> names_in(const fs::path& dir) {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+}  // namespace
+
+// A read that fails late (here: the edge model, loaded after the nodes stage and the score
+// grid) leaves none of its outputs: they are written only when the whole read has succeeded.
+TEST_F(SamRead, AFailedReadLeavesNoOutputs) {
+    const auto d = dir.string();
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const std::string o = out.string();
+    EXPECT_EQ(run("--model " + d + "/m.pt --edge-model " + d + "/missing.pt " + d + "/map.png -o " + o + "/sam.graphml --scores " + o +
+                  "/s.png --draw " + o + "/d.png"),
+              1);
+    EXPECT_NE(slurp(dir / "err.txt").find("missing.pt"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_TRUE(names_in(out).empty()) << names_in(out).size() << " files left, the first " << names_in(out).front();
+}
+
+// An output that may not be written fails before any work: the existing file is reported, not
+// the (later) missing model; so is a folder that does not exist, and two outputs named alike.
+TEST_F(SamRead, OutputsAreCheckedBeforeTheRead) {
+    const auto d = dir.string();
+    std::ofstream(dir / "taken.graphml") << "mine";
+    EXPECT_EQ(run("--model " + d + "/no-such-model.pt " + d + "/map.png -o " + d + "/taken.graphml"), 1);
+    EXPECT_NE(slurp(dir / "err.txt").find("taken.graphml: exists"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_EQ(slurp(dir / "taken.graphml"), "mine");
+    EXPECT_EQ(run("--model " + d + "/no-such-model.pt " + d + "/map.png -o " + d + "/x.graphml --draw " + d + "/no/such/folder/d.png"), 1);
+    EXPECT_NE(slurp(dir / "err.txt").find("does not exist"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_FALSE(fs::exists(dir / "x.graphml"));
+    EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/map.png -o " + d + "/same.png --draw " + d + "/same.png"), 2);
+}
+
+// SIGINT or SIGTERM during a read removes the outputs' temporary files; the process ends by the
+// signal, as a shell expects.
+TEST_F(SamRead, InterruptLeavesNoFiles) {
+    cv::Mat big(1400, 2000, CV_8UC3, cv::Scalar::all(255));
+    for (int x = 100; x < 2000; x += 300) cv::line(big, {x, 50}, {x, 1350}, cv::Scalar::all(0), 3);
+    sam::io::write_image(big, (dir / "big.png").string());
+    for (int sig : {SIGINT, SIGTERM}) {
+        const fs::path out = dir / ("out" + std::to_string(sig));
+        fs::create_directories(out);
+        const std::string m = (dir / "m.pt").string(), map = (dir / "big.png").string(), o = (out / "sam.graphml").string(),
+                          pic = (out / "sam.png").string();
+        std::vector<std::string> args = {tool, "--stage", "nodes", "--threads", "1", "--model", m, map, "-o", o, "--draw", pic};
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        pid_t pid = 0;
+        ASSERT_EQ(::posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+        // The temporary files appear as soon as the options are checked, before the model loads.
+        bool seen = false;
+        for (int i = 0; i < 20000 && !seen; ++i) {
+            for (const auto& n : names_in(out)) seen = seen || n.find(".tmp-") != std::string::npos;
+            if (!seen) ::usleep(1000);
+        }
+        int status = 0;
+        if (seen) ::kill(pid, sig);
+        ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+        ASSERT_TRUE(seen) << "the read ended before its temporary files were seen";
+        ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status) << ": the read ended before the signal";
+        EXPECT_EQ(WTERMSIG(status), sig);
+        EXPECT_TRUE(names_in(out).empty()) << "signal " << sig << " left " << names_in(out).front();
+    }
 }

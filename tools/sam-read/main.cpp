@@ -6,6 +6,7 @@
 // The stages run in order (nodes, then edges and post-processing); --stage names the last.
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
@@ -67,7 +68,7 @@ std::string scale_text(double f) {
 }
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
-sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params) {
+sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& scores_png) {
     using namespace sam;
     const std::string model_path = o.node_model.empty() ? read::default_model(o.type, "node") : o.node_model;
     nodes::NodeModel model = nodes::NodeModel::load(model_path);
@@ -80,7 +81,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     const auto cps = nodes::predict_changepoints(image, model, no, &grid);
     if (!o.scores.empty()) {
         const double threshold = no.threshold >= 0 ? no.threshold : model.params.threshold;
-        io::write_image(nodes::score_heatmap(image, grid, threshold), o.scores, o.overwrite || o.scores == "-");
+        scores_png = io::encode_image(nodes::score_heatmap(image, grid, threshold), o.scores);
     }
     cli::log(1, std::to_string(cps.size()) + " changepoints, " + std::to_string(destinations.size()) + " destinations");
     Sam sam = nodes::make_node_sam(cps, destinations, image.cols, image.rows, model.params.map_type);
@@ -114,6 +115,21 @@ int run(const ReadOptions& o) {
     // Checked before the (slow) stages run: a bad extension must not cost a whole read.
     const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
     if (!o.scores.empty() && o.scale != 1.0) throw UsageError("--scores draws the resampled map's score grid: not with --scale");
+    auto same = [](const std::string& a, const std::string& b) {
+        if (a.empty() || b.empty() || a == "-" || b == "-") return false;
+        std::error_code ec;
+        return a == b || std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+    };
+    if (same(o.output, o.draw) || same(o.output, o.scores) || same(o.draw, o.scores))
+        throw UsageError("-o, --draw and --scores must name different files");
+    // Every output is opened before the slow stages: a folder that does not exist or a file that
+    // exists without --overwrite fails now, not after a whole read. Each is written to its
+    // temporary file and renamed into place only when the whole read has succeeded, so that a
+    // failure (or a signal) leaves none of them behind.
+    io::OutputFile graphml_out(o.output, o.overwrite || o.output == "-");
+    std::optional<io::OutputFile> draw_out, scores_out;
+    if (!o.draw.empty()) draw_out.emplace(o.draw, o.overwrite || o.draw == "-");
+    if (!o.scores.empty()) scores_out.emplace(o.scores, o.overwrite || o.scores == "-");
     nn::set_threads(o.threads);
     const cv::Mat original = io::read_image(o.input);
     cv::Mat image = original;
@@ -126,6 +142,7 @@ int run(const ReadOptions& o) {
         cli::log(1, "resampled to " + std::to_string(size.width) + " x " + std::to_string(size.height));
     }
     nlohmann::json params;
+    std::string scores_png;
     Sam sam;
     std::string map_type = o.type;
     if (!o.edges.nodes_from.empty()) {
@@ -135,7 +152,7 @@ int run(const ReadOptions& o) {
         sam.props().image_width = image.cols;
         sam.props().image_height = image.rows;
     } else {
-        sam = run_nodes_stage(image, o, params);
+        sam = run_nodes_stage(image, o, params, scores_png);
         if (map_type.empty()) map_type = sam.props().map_type;
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
@@ -153,12 +170,20 @@ int run(const ReadOptions& o) {
     params["stage"] = o.stage;
     params["compute_threads"] = {{"torch", nn::torch_threads()}, {"blas", nn::blas_threads()}};  // what the numbers ran on
     sam.props().provenance.parameters = params.dump();
-    io::write_graphml(sam, o.output, o.overwrite || o.output == "-");
-    if (!o.draw.empty()) {
+    const std::string graphml = io::to_graphml(sam);
+    std::string picture;
+    if (draw_out) {
         draw::DrawOptions dopt;
         dopt.title = o.input == "-" ? std::string("sam-read") : std::filesystem::path(o.input).filename().string();
-        draw::write_scene(draw::sam_scene(original, sam, dopt), o.draw, draw_format, o.overwrite || o.draw == "-");
+        picture = draw::encode_scene(draw::sam_scene(original, sam, dopt), draw_format);
     }
+    auto put = [](io::OutputFile& out, const std::string& bytes) {
+        out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        out.commit();
+    };
+    put(graphml_out, graphml);
+    if (draw_out) put(*draw_out, picture);
+    if (scores_out) put(*scores_out, scores_png);
     return cli::exit_ok;
 }
 
