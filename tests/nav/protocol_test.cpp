@@ -440,4 +440,43 @@ TEST(Protocol, StatusLine) {
     EXPECT_EQ(j["lost"], true);
 }
 
+// Found by fuzz/frame_stream_fuzz: what the decoder skipped after a damaged binary frame
+// depended on where the input was split into feed() calls (the end of the bytes fed so far was
+// taken for the end of the input, and a resync to the next frame stopped at it). Here the
+// damaged frame is followed by a byte that starts no frame, so the decoder skips to the next
+// binary frame, the JSON frame in between with it, however the bytes arrive.
+TEST(Protocol, ResyncAfterDamageDoesNotDependOnTheChunking) {
+    std::string bad = nav::encode_frame_binary(frame(1.0));
+    bad[40] = static_cast<char>(bad[40] ^ 0x01);
+    const std::string bytes = bad + "\xa0" + nav::encode_frame_json(frame(1.2)) + nav::encode_frame_binary(frame(1.4));
+    for (std::size_t chunk : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{7},
+                              bad.size(), bad.size() + 1, bad.size() + 2}) {
+        SCOPED_TRACE("chunk " + std::to_string(chunk));
+        const auto d = decode(bytes, chunk);
+        ASSERT_EQ(d.frames.size(), 1u) << warnings_text(d);
+        expect_same(d.frames[0], frame(1.4));
+        ASSERT_EQ(d.warnings.size(), 1u) << warnings_text(d);
+        EXPECT_TRUE(has_warning(d, "checksum")) << warnings_text(d);
+    }
+}
+
+// Found by fuzz/frame_stream_fuzz: a tail of 1 to 3 bytes that is not the start of "SAMF" was
+// compared as 4 bytes, reading past the buffer. 30 bytes fed into an empty decoder make its
+// buffer exactly that long, so AddressSanitizer (SAM_SANITIZE, SAM_FUZZ builds) sees the read.
+TEST(Protocol, ShortTailAtTheBufferEndIsNotReadPast) {
+    const std::string line = "{\"t\":0,   \"depth\":[0.5]}    \n";
+    ASSERT_EQ(line.size(), 29u);
+    nav::FrameDecoder decoder(1, "fuzz");
+    const std::string bytes = line + "x";
+    decoder.feed(bytes.data(), bytes.size());
+    const auto f = decoder.next();
+    ASSERT_TRUE(f.has_value());
+    EXPECT_EQ(f->depth, std::vector<float>{0.5f});
+    EXPECT_FALSE(decoder.next().has_value());  // "x" may be the start of a JSON line
+    EXPECT_FALSE(decoder.finish().has_value());
+    const auto warnings = decoder.take_warnings();
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("not a JSON frame"), std::string::npos) << warnings[0];
+}
+
 }  // namespace

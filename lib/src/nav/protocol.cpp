@@ -1,5 +1,6 @@
 #include "sam/nav/protocol.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -150,18 +151,21 @@ std::optional<Frame> FrameDecoder::parse_line(const std::string& line) {
 
 std::optional<Frame> FrameDecoder::next() {
     for (;;) {
-        if (m_discarding) {
-            const auto nl = m_buffer.find('\n', m_pos);
+        // Skipping to the next binary frame (m_seeking_magic) or to the next line or binary
+        // frame (m_discarding), also across feed() calls: the bytes skipped must not depend on
+        // how the input was split. Up to 3 bytes are kept back: a magic may start there.
+        if (m_discarding || m_seeking_magic) {
+            const auto nl = m_seeking_magic ? std::string::npos : m_buffer.find('\n', m_pos);
             const auto mg = find_magic(m_pos, nl);
             if (mg != std::string::npos) {
                 m_pos = mg;
             } else if (nl == std::string::npos) {
-                m_pos = m_buffer.size();
+                m_pos = std::max(m_pos, m_buffer.size() - std::min<std::size_t>(3, m_buffer.size()));
                 return std::nullopt;
             } else {
                 m_pos = nl + 1;
             }
-            m_discarding = false;
+            m_discarding = m_seeking_magic = false;
             continue;
         }
         while (m_pos < m_buffer.size() && (m_buffer[m_pos] == '\n' || m_buffer[m_pos] == '\r' ||
@@ -171,21 +175,32 @@ std::optional<Frame> FrameDecoder::next() {
         if (avail == 0) return std::nullopt;
         const char* p = m_buffer.data() + m_pos;
         if (avail < 4 && std::memcmp(p, magic, avail) == 0) return std::nullopt;  // maybe a binary frame
-        if (std::memcmp(p, magic, 4) == 0) {
+        // (avail >= 4 first: a short tail that is not a magic's start must not be read past.)
+        if (avail >= 4 && std::memcmp(p, magic, 4) == 0) {
             if (avail < header_size) return std::nullopt;
             const auto version = get<std::uint16_t>(p + 4);
             const auto columns = get<std::uint16_t>(p + 6);
             const std::size_t size = header_size + 4u * columns + 4u;
-            // Where a frame of this size would end, another frame (binary or JSON) or the end.
-            auto plausible_end = [&](std::size_t after) {
-                return after == m_buffer.size() || m_buffer[after] == '{' || m_buffer[after] == '\n' ||
-                       m_buffer.compare(after, 4, magic, std::min<std::size_t>(4, m_buffer.size() - after)) == 0;
+            // Whether another frame (binary or JSON) or the end of the input follows where a frame
+            // of this size would end; nullopt while the bytes that tell have not arrived (the
+            // end of the bytes fed so far is the end of the input only in finish()), so that the
+            // answer does not depend on how the input was split into feed() calls.
+            auto plausible_end = [&](std::size_t after) -> std::optional<bool> {
+                const std::size_t left = m_buffer.size() - after;
+                if (left == 0) return m_finishing ? std::optional<bool>(true) : std::nullopt;
+                if (m_buffer[after] == '{' || m_buffer[after] == '\n') return true;
+                const std::size_t n = std::min<std::size_t>(4, left);
+                if (m_buffer.compare(after, n, magic, n) != 0) return false;
+                if (n == 4) return true;
+                return m_finishing ? std::optional<bool>(true) : std::nullopt;  // a magic's start
             };
             if (version != binary_frame_version && columns > 0 && columns <= max_columns) {
                 // Only the version is wrong: with a sane column count the frame's size is known,
                 // so a JSON frame right after it (no magic to resync on) is kept.
                 if (avail < size) return std::nullopt;
-                if (plausible_end(m_pos + size)) {
+                const auto end = plausible_end(m_pos + size);
+                if (!end) return std::nullopt;
+                if (*end) {
                     warn("binary frame with version " + std::to_string(version) + " (skipped)");
                     m_pos += size;
                     continue;
@@ -195,25 +210,23 @@ std::optional<Frame> FrameDecoder::next() {
                 warn("binary frame with version " + std::to_string(version) + " and " + std::to_string(columns) +
                      " columns (skipped to the next frame)");
                 m_pos += 4;
-                const auto again = m_buffer.find(std::string(magic, 4), m_pos);
-                const auto nl = m_buffer.find('\n', m_pos);
-                m_pos = std::min(again, nl == std::string::npos ? again : nl + 1);
-                if (m_pos == std::string::npos) m_pos = m_buffer.size();
+                m_discarding = true;  // to the next line or binary frame
                 continue;
             }
             if (avail < size) return std::nullopt;
             if (crc32(p, size - 4) != get<std::uint32_t>(p + size - 4)) {
-                warn("binary frame fails its checksum (skipped to the next frame)");
                 // A damaged payload leaves the size right: resume after it when a frame (binary
                 // or JSON) starts there, else at the next binary frame.
                 const std::size_t after = m_pos + size;
-                if (plausible_end(after)) {
+                const auto end = plausible_end(after);
+                if (!end) return std::nullopt;
+                warn("binary frame fails its checksum (skipped to the next frame)");
+                if (*end) {
                     m_pos = after;
                     continue;
                 }
                 m_pos += 4;
-                const auto again = m_buffer.find(std::string(magic, 4), m_pos);
-                m_pos = again == std::string::npos ? m_buffer.size() : again;
+                m_seeking_magic = true;
                 continue;
             }
             Frame f;
@@ -272,9 +285,10 @@ std::optional<Frame> FrameDecoder::next() {
 }
 
 std::optional<Frame> FrameDecoder::finish() {
+    m_finishing = true;
     if (auto f = next()) return f;
-    if (m_discarding) {
-        m_discarding = false;
+    if (m_discarding || m_seeking_magic) {
+        m_discarding = m_seeking_magic = false;
         m_pos = m_buffer.size();
         return std::nullopt;
     }

@@ -60,7 +60,9 @@ private:
     std::string m_buffer;
     std::size_t m_pos = 0;          // start of undecoded bytes in m_buffer
     std::size_t m_line = 0;         // JSON lines seen, for messages
-    bool m_discarding = false;      // inside an over-long line
+    bool m_discarding = false;      // skipping to the next line or binary frame (an over-long line, a bad header)
+    bool m_seeking_magic = false;   // skipping to the next binary frame (a damaged one)
+    bool m_finishing = false;       // in finish(): no more bytes will come
     std::size_t m_frames = 0, m_rejected = 0;
     std::vector<std::string> m_warnings;
 };
