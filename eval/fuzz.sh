@@ -7,21 +7,23 @@ Usage: eval/fuzz.sh [SECONDS] [TARGET...]
 Configures and builds build-fuzz (clang, SAM_FUZZ=ON, SAM_WITH_TORCH=OFF) when needed, makes
 the seed corpora under eval/out/fuzz/ (real files: ../shared/data/reference, annotations/,
 examples/, models/, sam-synth output, the osmnx test data; plus fuzz/seeds/), then runs each
-target for SECONDS (default 180) with -timeout=10 -rss_limit_mb=2048, leak detection on, and
+target for SECONDS (default 1000) with -timeout=10 -rss_limit_mb=2048, leak detection on, and
 a dictionary for the XML and JSON parsers. Prints a table: executions, crashes, leaks,
 timeouts, out-of-memory, corpus size. Findings are kept in eval/out/fuzz/<target>/artifacts/.
 The corpora grow across runs (eval/out/fuzz/<target>/corpus); delete eval/out/fuzz to start over.
 
 TARGET: run only these (names as in the table, e.g. graphml osm_pbf); default all.
 Environment: SAM_SYNTH (a sam-synth binary for seeds; default build/tools/sam-synth/sam-synth,
-skipped when absent), FUZZ_JOBS (targets run at once, default 1).
+skipped when absent), FUZZ_JOBS (targets run at once, default 2).
 Exit: 0 when no target found anything, 1 otherwise, 2 on usage errors.
-Goal (issue 16): >= 10 million executions in total, 0 crashes, 0 leaks, 0 timeouts.
+Goal (issue 16): >= 10 million executions in total, 0 crashes, 0 leaks, 0 timeouts. The
+default is sized from the rates measured on a busy 2-core machine (eval/README.md, Fuzzing):
+about 2,200 executions a second over two jobs, so 9 x 1000 s / 2 = 75 minutes for 10 million.
 EOF
 }
 set -euo pipefail
 case "${1:-}" in -h|--help) usage; exit 0 ;; esac
-seconds=${1:-180}
+seconds=${1:-1000}
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then usage >&2; exit 2; fi
 shift || true
 
@@ -112,7 +114,7 @@ run_one() {
   for f in "$work/$t/artifacts"/*; do mv "$f" "$work/$t/previous/"; done
   (cd "$work/$t" && TMPDIR="$work/$t/tmp" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/fuzz/ubsan.supp" nice "$build/fuzz/${t}_fuzz" "${args[@]}" corpus "$seeds/$t" >"$log" 2>&1) || true
 }
-jobs_max=${FUZZ_JOBS:-1}
+jobs_max=${FUZZ_JOBS:-2}
 for t in "${targets[@]}"; do
   echo "fuzz.sh: $t for ${seconds} s ($(ls "$seeds/$t" | wc -l) seeds)" >&2
   run_one "$t" &

@@ -11,9 +11,9 @@ if(SAM_SANITIZE)
   message(FATAL_ERROR "SAM_FUZZ sets its own sanitizers (address,undefined): leave SAM_SANITIZE empty")
 endif()
 # Undefined behaviour aborts, so that libFuzzer records it as a crash instead of a log line.
-# nonnull-attribute stays recoverable only because UBSan's suppressions (fuzz/ubsan.supp: one
-# in libosmium) apply to recoverable checks alone; eval/fuzz.sh sets halt_on_error=1, so that
-# it aborts too when not suppressed.
+# nonnull-attribute and signed-integer-overflow stay recoverable only because UBSan's
+# suppressions (fuzz/ubsan.supp: two in libosmium) apply to recoverable checks alone;
+# eval/fuzz.sh sets halt_on_error=1, so that they abort too where not suppressed.
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                    -fsanitize-recover=nonnull-attribute -fno-omit-frame-pointer)
+                    -fsanitize-recover=nonnull-attribute,signed-integer-overflow -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)
