@@ -49,15 +49,6 @@ SECRET = "SAM-SECRET-7f3a9c1e"
 _TIFF_WARNING = ("OpenCV's own TIFF warning ('[ WARN:0@...] global ./modules/imgcodecs/...') inside the message "
                  "(io::read_image, lib/src/io/image.cpp; sam-annotate osm reads through GDAL and is not affected)")
 EXPECTED_FAILURES = {
-    "sam-read.map.truncated_tiff": _TIFF_WARNING,
-    "sam-annotate.import.image.truncated_tiff": _TIFF_WARNING,
-    "sam-annotate.draw.map.truncated_tiff": _TIFF_WARNING,
-    "sam-annotate.edit.serve_map.truncated_tiff": _TIFF_WARNING,
-    "sam-annotate.from-mask.*.truncated_tiff": _TIFF_WARNING,
-    "sam-read.map.tiny_png": "a 1 x 1 map is read, exit 0 with an empty SAM: the 32 px minimum holds only with --scale "
-                             "(tools/sam-read/main.cpp)",
-    "sam-read.destinations.huge_coordinate": "a destination far outside the map (1e308) is taken into the SAM, exit 0 "
-                                             "(nodes::read_destinations, lib/src/nodes/predict.cpp)",
 }
 
 # ----------------------------------------------------------------------------------------------
@@ -737,7 +728,7 @@ GROUPS = ["sam-read", "sam-annotate.import", "sam-annotate.export", "sam-annotat
 # Running and checking
 
 # Raw output of libraries and backtraces. A decoder's complaint may come inside the one message
-# that names the file ("FILE: corrupt image data: Corrupt JPEG data: ..."); raw lines of their own
+# that names the file ("FILE: corrupt JPEG image data: Corrupt JPEG data: ..."); raw lines of their own
 # fail the one-line check. These markers fail anywhere: OpenCV's internal messages and source
 # paths, LibTorch's and the C++ runtime's backtraces.
 RAW_LEAKS = ["OpenCV(", "./modules/", "[ WARN:", "Exception raised from", "frame #", "terminate called", "what():",

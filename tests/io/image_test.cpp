@@ -123,7 +123,7 @@ TEST(ImageTest, CorruptJpegDataIsRefusedWithTheDecodersReason) {
     const std::string msg = message_of(jpg, "cut.jpg");
     const std::string leaked = testing::internal::GetCapturedStderr();
     EXPECT_NE(msg.find("cut.jpg"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("corrupt image data"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("corrupt JPEG image data"), std::string::npos) << msg;
     EXPECT_EQ(leaked, "");
 }
 

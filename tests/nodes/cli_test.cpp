@@ -208,7 +208,8 @@ TEST_F(SamRead, InterruptLeavesNoFiles) {
         fs::create_directories(out);
         const std::string m = (dir / "m.pt").string(), map = (dir / "big.png").string(), o = (out / "sam.graphml").string(),
                           pic = (out / "sam.png").string();
-        std::vector<std::string> args = {tool, "--stage", "nodes", "--threads", "1", "--model", m, map, "-o", o, "--draw", pic};
+        // Per-patch scoring of a 2000 x 1400 map takes minutes: the signal always comes mid-read.
+        std::vector<std::string> args = {tool, "--stage", "nodes", "--per-patch", "--threads", "1", "--model", m, map, "-o", o, "--draw", pic};
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
@@ -221,7 +222,7 @@ TEST_F(SamRead, InterruptLeavesNoFiles) {
             if (!seen) ::usleep(1000);
         }
         int status = 0;
-        if (seen) ::kill(pid, sig);
+        ::kill(pid, seen ? sig : SIGKILL);
         ASSERT_EQ(::waitpid(pid, &status, 0), pid);
         ASSERT_TRUE(seen) << "the read ended before its temporary files were seen";
         ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status) << ": the read ended before the signal";

@@ -15,6 +15,7 @@
 #include "sam/cli/runner.hpp"
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
+#include "sam/graph/validate.hpp"
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
@@ -77,6 +78,17 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     std::vector<cv::Point2d> destinations;
     if (!o.destinations.empty()) destinations = nodes::read_destinations(o.destinations);
     for (auto& d : destinations) d = to_scaled(d, o.scale);
+    GraphProps bounds;
+    bounds.image_width = image.cols;
+    bounds.image_height = image.rows;
+    for (std::size_t i = 0; i < destinations.size(); ++i)
+        if (!inside_image(bounds, destinations[i].x, destinations[i].y)) {
+            const cv::Point2d p = from_scaled(destinations[i], o.scale);
+            std::ostringstream at;
+            at << "destination " << i + 1 << " at (" << p.x << ", " << p.y << ") is outside the map ("
+               << std::lround(image.cols / o.scale) << " x " << std::lround(image.rows / o.scale) << " px)";
+            throw FormatError(io::display_name(o.destinations), 0, at.str());
+        }
     nodes::ScoreGrid grid;
     const auto cps = nodes::predict_changepoints(image, model, no, &grid);
     if (!o.scores.empty()) {
@@ -132,6 +144,10 @@ int run(const ReadOptions& o) {
     if (!o.scores.empty()) scores_out.emplace(o.scores, o.overwrite || o.scores == "-");
     nn::set_threads(o.threads);
     const cv::Mat original = io::read_image(o.input);
+    // The networks look at patches of 32 px and more: a smaller map has nothing to read.
+    if (original.cols < 32 || original.rows < 32)
+        throw FormatError(io::display_name(o.input), 0,
+                          std::to_string(original.cols) + " x " + std::to_string(original.rows) + " px is under 32 px a side, too small for a map");
     cv::Mat image = original;
     if (o.scale != 1.0) {
         const cv::Size size(static_cast<int>(std::lround(original.cols * o.scale)), static_cast<int>(std::lround(original.rows * o.scale)));
@@ -219,7 +235,7 @@ int main(int argc, char** argv) {
     app.add_option("--views", o.nodes.views, "Dense scoring: dihedral test-time views 1, 2, 4 or 8 (default: the model's)")
         ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
-    app.add_option("--threads", o.threads, "LibTorch threads")->capture_default_str()->check(CLI::Range(1, 1024));
+    app.add_option("--threads", o.threads, "Forward passes run side by side (speed and memory, never the result: each runs on one thread)")->capture_default_str()->check(CLI::Range(1, 1024));
     app.add_option("--scale", o.scale,
                    "Resample the map by this factor before reading it (a map drawn finer or coarser than the models' maps);\n"
                    "the SAM stays in the map's own pixels")

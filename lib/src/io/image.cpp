@@ -34,6 +34,18 @@ Format sniff(const std::vector<unsigned char>& b) {
     return Format::unknown;
 }
 
+std::string format_name(Format f) {
+    switch (f) {
+        case Format::png: return "PNG";
+        case Format::jpeg: return "JPEG";
+        case Format::tiff: return "TIFF";
+        case Format::bmp: return "BMP";
+        case Format::pnm: return "PNM";
+        case Format::webp: return "WebP";
+        default: return "the";
+    }
+}
+
 std::uint32_t be32(const unsigned char* p) {
     return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
 }
@@ -153,7 +165,11 @@ std::string decoder_lines(const std::string& text) {
         std::string line = text.substr(start, end - start);
         start = end + 1;
         while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-        if (line.empty()) continue;
+        // OpenCV's own log lines ("[ WARN:0@0.01] global ./modules/imgcodecs/src/grfmt_tiff.cpp
+        // (704) readData ...") speak of its sources, not of the file: left out.
+        if (line.empty() || line.find("./modules/") != std::string::npos || line.find("OpenCV(") != std::string::npos ||
+            line.rfind("[ WARN", 0) == 0 || line.rfind("[ERROR", 0) == 0)
+            continue;
         if (!out.empty()) out += "; ";
         out += line;
         if (out.size() > 300) {
@@ -216,11 +232,14 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
         decoder = capture.finish();
     } catch (const cv::Exception& e) {
         if (std::string(e.what()).find("CV_IO_MAX_IMAGE") != std::string::npos) throw over_limit("the image");
-        throw FormatError(name, 0, "cannot decode image: " + (decoder.empty() ? std::string(e.err) : decoder_lines(decoder)));
+        const std::string lines = decoder_lines(decoder);
+        throw FormatError(name, 0, "cannot decode " + format_name(f) + " image (corrupt, cut short or unsupported)" + (lines.empty() ? "" : ": " + lines));
     }
-    if (img.empty())
-        throw FormatError(name, 0, "cannot decode image (corrupt or unsupported)" + (decoder.empty() ? std::string() : ": " + decoder_lines(decoder)));
-    if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt image data: " + decoder_lines(decoder));
+    if (img.empty()) {
+        const std::string lines = decoder_lines(decoder);
+        throw FormatError(name, 0, "cannot decode " + format_name(f) + " image (corrupt, cut short or unsupported)" + (lines.empty() ? "" : ": " + lines));
+    }
+    if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt " + format_name(f) + " image data: " + decoder_lines(decoder));
     if (double(img.cols) * double(img.rows) > double(limit))
         throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
     if (img.depth() != CV_8U) {
