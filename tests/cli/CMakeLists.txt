@@ -18,9 +18,14 @@ set(SAM_BAD_INPUT_GROUPS sam-annotate.import sam-annotate.export sam-annotate.va
 if(SAM_WITH_TORCH)
   list(PREPEND SAM_BAD_INPUT_GROUPS sam-read sam-train-export)
 endif()
+# Under a sanitizer no address-space cap: ASan and TSan reserve terabytes of shadow at start.
+set(SAM_BAD_INPUT_CAP)
+if(SAM_SANITIZE)
+  set(SAM_BAD_INPUT_CAP --memory-cap-mb 0)
+endif()
 foreach(group IN LISTS SAM_BAD_INPUT_GROUPS)
   add_test(NAME bad_input.${group}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_matrix.py --tools ${CMAKE_BINARY_DIR}/tools
-                   --source ${CMAKE_SOURCE_DIR} --group ${group})
+                   --source ${CMAKE_SOURCE_DIR} --group ${group} ${SAM_BAD_INPUT_CAP})
   set_tests_properties(bad_input.${group} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS bad_input)
 endforeach()

@@ -736,7 +736,8 @@ RAW_LEAKS = ["OpenCV(", "./modules/", "[ WARN:", "Exception raised from", "frame
 
 
 def _cap_memory():
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+    if MEMORY_CAP:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
 
@@ -844,6 +845,7 @@ def run_case(case, fx, work):
 
 
 def main():
+    global MEMORY_CAP
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--tools", required=True, help="folder with <tool>/<tool> binaries (build/tools)")
     ap.add_argument("--source", required=True, help="source tree (for examples/ and models/)")
@@ -851,8 +853,12 @@ def main():
     ap.add_argument("-k", dest="select", help="run only cases whose name contains this")
     ap.add_argument("--list", action="store_true", help="list the cases and exit")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--memory-cap-mb", type=int, default=MEMORY_CAP >> 20,
+                    help="address space per run in MiB, 0: none (a sanitizer build reserves terabytes of shadow "
+                         "memory at start, so no address-space cap fits it; the plain build keeps the check)")
     ap.add_argument("-v", "--verbose", action="store_true", help="print every case and the stderr of failures")
     a = ap.parse_args()
+    MEMORY_CAP = a.memory_cap_mb << 20
     try:
         import PIL  # noqa: F401  (for the JPEG and TIFF inputs, made from the example map)
     except ImportError:
