@@ -184,7 +184,10 @@ private:
     OutputOptions m_out;
 };
 
-volatile std::sig_atomic_t g_signal = 0;
+// Set by the signal handler, read by the watcher thread: a lock-free atomic, which is both
+// async-signal-safe and race-free across threads (a volatile sig_atomic_t is only the former).
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 
 // Where unsaved work goes when the editor stops: OUT's stem + ".unsaved.graphml" beside it.
 std::string unsaved_path(const std::string& output) {
@@ -226,11 +229,13 @@ int EditCommand::serve() {
         throw Error(e.what());
     }
 
-    // A signal (in whichever thread it lands) only sets a flag; a watcher thread sees it and
-    // stops the server, and the main thread then keeps any unsaved work.
+    // A signal only sets a flag; a watcher thread sees it and stops the server, and the main
+    // thread then keeps any unsaved work. The main thread and the server's pool block these
+    // signals while serving, so they land in the watcher: a handler that has to interrupt the
+    // main thread's accept() may wait for the next connection (ThreadSanitizer's runtime does).
     g_signal = 0;
     struct sigaction sa {};
-    sa.sa_handler = [](int sig) { g_signal = sig; };
+    sa.sa_handler = [](int sig) { g_signal.store(sig, std::memory_order_relaxed); };
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESTART;
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
@@ -254,7 +259,12 @@ int EditCommand::serve() {
             }
         }
     });
+    sigset_t stops, before;
+    sigemptyset(&stops);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&stops, sig);
+    pthread_sigmask(SIG_BLOCK, &stops, &before);  // before run(): its pool threads inherit the mask
     server.run();
+    pthread_sigmask(SIG_SETMASK, &before, nullptr);
     done = true;
     watcher.join();
     if (session->dirty()) {
