@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
@@ -32,7 +33,11 @@ struct Env {
 
 class SamReadDeterminism : public ::testing::Test {
 protected:
-    static fs::path maps() { return fs::path(test::binary_dir) / "scratch" / "determinism_read_maps"; }
+    // One folder per process: ctest runs each case in a process of its own, side by side, and one
+    // case's TearDownTestSuite must not remove the maps another is reading.
+    static fs::path maps() {
+        return fs::path(test::binary_dir) / "scratch" / ("determinism_read_maps_" + std::to_string(::getpid()));
+    }
     static void SetUpTestSuite() {
         fs::remove_all(maps());
         for (const char* type : {"sketch", "floorplan"}) {

@@ -38,7 +38,11 @@ nlohmann::json run_free(nlohmann::json j) {
 
 class TrainDeterminism : public ::testing::Test {
 protected:
-    static fs::path dir() { return fs::path(test::binary_dir) / "scratch" / "determinism_train"; }
+    // One folder per process: ctest runs each case in a process of its own, side by side, and one
+    // case's TearDownTestSuite must not remove the folder another is training into.
+    static fs::path dir() {
+        return fs::path(test::binary_dir) / "scratch" / ("determinism_train_" + std::to_string(::getpid()));
+    }
     static void SetUpTestSuite() {
         fs::remove_all(dir());
         const auto r = run_tool("sam-synth", "--type sketch --seed 7 --count 2 --out " + (dir() / "maps").string(), {},

@@ -57,9 +57,7 @@ std::string default_model(const std::string& map_type, const std::string& networ
 
 Sam read_nodes_from(const std::string& path) {
     Sam sam = io::read_graphml(path);
-    for (auto v : sam.nodes())
-        if (!std::isfinite(sam.node(v).x) || !std::isfinite(sam.node(v).y))
-            throw FormatError(io::display_name(path) + ": node '" + sam.node(v).id + "' has no finite position");
+    io::require_finite_positions(sam, io::display_name(path));
     clear_edges(sam);
     return sam;
 }

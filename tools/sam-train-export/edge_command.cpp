@@ -1,5 +1,4 @@
 #include "edge_command.hpp"
-#include "output_check.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -57,7 +56,7 @@ void EdgeCommand::setup(CLI::App& app) {
 }
 
 int EdgeCommand::run() {
-    train_export::require_writable_output(m_output, m_overwrite);
+    cli::require_new_output(m_output, m_overwrite);
     if (!m_val_names.empty() && !m_val.empty()) throw UsageError("give --val or --val-maps, not both");
     edges::Encoding enc;
     try {

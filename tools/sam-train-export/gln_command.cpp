@@ -1,5 +1,4 @@
 #include "gln_command.hpp"
-#include "output_check.hpp"
 
 #include <chrono>
 #include <sstream>
@@ -68,7 +67,7 @@ std::vector<nav::GlnSample> collect(std::uint64_t seed0, int worlds, const sim::
 }  // namespace
 
 int GlnCommand::run() {
-    train_export::require_writable_output(m_output, m_overwrite);
+    cli::require_new_output(m_output, m_overwrite);
     if (m_seed0 + static_cast<std::uint64_t>(m_worlds) > 100000)
         throw UsageError("training worlds must stay in the training split (seeds 0-99999)");
     if (m_val_worlds > 0 && (m_val_seed0 < 100000 || m_val_seed0 + static_cast<std::uint64_t>(m_val_worlds) > 101000))

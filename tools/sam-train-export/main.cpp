@@ -9,7 +9,6 @@
 
 #include "edge_command.hpp"
 #include "gln_command.hpp"
-#include "output_check.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
@@ -90,7 +89,7 @@ struct NodeCommand {
 
     int run() {
         using namespace sam;
-        train_export::require_writable_output(output, overwrite);
+        cli::require_new_output(output, overwrite);
         if (patch < 3 || patch % 2 == 0) throw UsageError("--patch must be odd and >= 3");
         if (!val_names.empty() && !val.empty()) throw UsageError("give --val or --val-maps, not both");
         std::vector<train::TrainingMap> maps = train::load_maps(data), vmaps;
@@ -162,7 +161,7 @@ struct TuneCommand {
 
     int run() {
         using namespace sam;
-        train_export::require_writable_output(output, overwrite);
+        cli::require_new_output(output, overwrite);
         nn::set_threads(threads);
         nodes::NodeModel model = nodes::NodeModel::load(model_path);
         auto vmaps = train::load_maps(val);

@@ -55,7 +55,12 @@ CLI::Validator finite_range(double min, double max, bool min_open) {
 }
 
 void require_new_output(const std::string& output, bool overwrite) {
-    if (!overwrite && output != "-" && std::filesystem::exists(output)) throw UsageError(output + " exists (use --overwrite)");
+    if (output == "-") return;
+    if (!overwrite && std::filesystem::exists(output)) throw UsageError(output + " exists (use --overwrite)");
+    const auto folder = std::filesystem::path(output).parent_path();
+    std::error_code ec;
+    if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
+        throw IoError(output + ": cannot write: folder " + folder.string() + " does not exist");
 }
 
 void log(int level, const std::string& message) {

@@ -221,6 +221,11 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(limit).c_str(), 0);
     cv::Mat img;
     std::string decoder;
+    auto undecodable = [&] {
+        const std::string lines = decoder_lines(decoder);
+        return FormatError(name, 0, "cannot decode " + format_name(f) + " image (corrupt, cut short or unsupported)" +
+                                        (lines.empty() ? "" : ": " + lines));
+    };
     try {
         StderrCapture capture;
         try {
@@ -232,13 +237,9 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
         decoder = capture.finish();
     } catch (const cv::Exception& e) {
         if (std::string(e.what()).find("CV_IO_MAX_IMAGE") != std::string::npos) throw over_limit("the image");
-        const std::string lines = decoder_lines(decoder);
-        throw FormatError(name, 0, "cannot decode " + format_name(f) + " image (corrupt, cut short or unsupported)" + (lines.empty() ? "" : ": " + lines));
+        throw undecodable();
     }
-    if (img.empty()) {
-        const std::string lines = decoder_lines(decoder);
-        throw FormatError(name, 0, "cannot decode " + format_name(f) + " image (corrupt, cut short or unsupported)" + (lines.empty() ? "" : ": " + lines));
-    }
+    if (img.empty()) throw undecodable();
     if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt " + format_name(f) + " image data: " + decoder_lines(decoder));
     if (double(img.cols) * double(img.rows) > double(limit))
         throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
@@ -265,7 +266,7 @@ ImageSize image_size(const std::string& path) {
     const std::string name = display_name(path);
     if (sniff(b) == Format::png && b.size() >= 24) {
         check_png(b, name);
-        return {static_cast<int>(be32(&b[16])), static_cast<int>(be32(&b[20]))};
+        return *header_size(b, Format::png);
     }
     const cv::Mat m = decode_image(b, name);
     return {m.cols, m.rows};

@@ -86,28 +86,17 @@ cv::Point2d view_point(cv::Point2d q, int k, int w, int h) {
     return q;
 }
 
-// Shift-and-stitch: `f` passes per axis, each over the map shifted by fs = s / f pixels,
-// interleave into a lattice of step fs (f divides the network's stride s).
-struct Stitch {
-    int p = 0, pad = 0, s = 1, f = 1, fs = 1;
-};
-Stitch stitch_for(NodeModel& model, int refine, bool exact) {
-    Stitch st;
-    st.p = model.net->options().patch_size;
-    st.pad = (st.p - 1) / 2;
-    st.s = model.net->stride();
-    st.f = exact ? st.s : std::clamp(refine, 1, st.s);
-    while (st.s % st.f != 0) --st.f;
-    st.fs = st.s / st.f;
-    return st;
-}
-
 // The fine logit lattices of views 0 .. views-1 of the scaled map. The views x f x f passes are
 // independent forward passes, run side by side (nn::parallel_tasks): each on one thread, so the
 // logits do not depend on the thread count.
 std::vector<Lattice> dense_lattices(const cv::Mat& scaled, NodeModel& model, int refine, bool exact, int views) {
-    const Stitch st = stitch_for(model, refine, exact);
-    const int f = st.f, fs = st.fs, pad = st.pad, s = st.s;
+    const int pad = (model.net->options().patch_size - 1) / 2;
+    const int s = model.net->stride();
+    // Shift-and-stitch: f passes per axis, each over the map shifted by fs = s / f pixels,
+    // interleave into a lattice of step fs (f must divide s).
+    int f = exact ? s : std::clamp(refine, 1, s);
+    while (s % f != 0) --f;
+    const int fs = s / f;
     const std::size_t per_view = static_cast<std::size_t>(f) * f;
     std::vector<torch::Tensor> passes(static_cast<std::size_t>(views) * per_view);
     nn::parallel_tasks(passes.size(), [&](std::size_t t) {

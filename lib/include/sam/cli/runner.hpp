@@ -45,8 +45,9 @@ bool stderr_is_tty();
 // refuses NaN and infinities, which CLI::Range lets through (every comparison with NaN is false).
 CLI::Validator finite_range(double min, double max, bool min_open = false);
 
-// Throws UsageError when output (not "-") exists and overwrite is off: for tools that check
-// before long work rather than when they write.
+// Throws UsageError when output (not "-") exists and overwrite is off, and IoError when its
+// folder does not exist: for tools that check before long work (training takes minutes to
+// hours) rather than when they write.
 void require_new_output(const std::string& output, bool overwrite);
 
 }  // namespace sam::cli
