@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <random>
 #include <sstream>
 
 #include <fcntl.h>
@@ -44,6 +45,21 @@ int register_temp(const std::string& path) {
 
 void unregister_temp(int slot) {
     if (slot >= 0) g_temp[slot].state.store(0);
+}
+
+// Six letters or digits for a temporary name, different on every call.
+std::string temp_suffix() {
+    static std::atomic<unsigned long long> counter{0};
+    static const unsigned long long start =
+        (static_cast<unsigned long long>(::getpid()) << 32) ^ static_cast<unsigned long long>(std::random_device{}());
+    unsigned long long v = (start + counter.fetch_add(1)) * 0x9E3779B97F4A7C15ull;
+    static constexpr char alphabet[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    std::string out(6, 'x');
+    for (char& c : out) {
+        c = alphabet[v % 62];
+        v /= 62;
+    }
+    return out;
 }
 
 extern "C" void on_fatal_signal(int sig) {
@@ -140,14 +156,26 @@ OutputFile::OutputFile(std::string path, bool overwrite) : m_path(std::move(path
     std::filesystem::path dir = dest.has_parent_path() ? dest.parent_path() : std::filesystem::path(".");
     if (!std::filesystem::is_directory(dir, ec))
         throw IoError(m_path + ": cannot write: folder " + dir.string() + " does not exist");
-    std::string templ = (dir / ("." + dest.filename().string() + ".tmp-XXXXXX")).string();
-    std::vector<char> buf(templ.begin(), templ.end());
-    buf.push_back('\0');
-    const int fd = ::mkstemp(buf.data());
-    if (fd < 0) throw IoError(m_path + ": cannot create temporary file: " + std::strerror(errno));
+    // The temporary name is registered for the signal handler before the file exists (then
+    // created with O_EXCL, as mkstemp would): a signal between creating and registering it would
+    // leave the file behind. A name another file already has is never registered for long: the
+    // handler could only unlink a file whose name has the process id in it.
+    const std::string prefix = (dir / ("." + dest.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-")).string();
+    int fd = -1;
+    for (int attempt = 0; fd < 0; ++attempt) {
+        m_temp = prefix + temp_suffix();
+        m_slot = register_temp(m_temp);
+        fd = ::open(m_temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        if (fd >= 0) break;
+        const int err = errno;
+        unregister_temp(m_slot);
+        m_slot = -1;
+        if (err != EEXIST || attempt == 100) {
+            m_temp.clear();
+            throw IoError(m_path + ": cannot create temporary file: " + std::strerror(err));
+        }
+    }
     ::close(fd);
-    m_temp = buf.data();
-    m_slot = register_temp(m_temp);
     m_file = std::make_unique<std::ofstream>(m_temp, std::ios::binary | std::ios::trunc);
     if (!*m_file) {
         std::remove(m_temp.c_str());
