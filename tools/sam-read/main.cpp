@@ -19,6 +19,7 @@
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
+#include "sam/io/map_list.hpp"
 #include "sam/nn/runtime.hpp"
 #include "sam/nodes/predict.hpp"
 #include <opencv2/imgproc.hpp>
@@ -50,10 +51,9 @@ struct ReadOptions {
     // the threshold and cluster radius with: another value moves the score field under them.
 };
 
-// --scale: a pixel position of the input map in the resampled map, and back. cv::resize maps
-// pixel centres, so the half-pixel offsets keep the two exactly inverse.
-cv::Point2d to_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) * f - 0.5, (p.y + 0.5) * f - 0.5}; }
-cv::Point2d from_scaled(cv::Point2d p, double f) { return {(p.x + 0.5) / f - 0.5, (p.y + 0.5) / f - 0.5}; }
+// --scale: a pixel position of the input map in the resampled map, and back.
+using sam::io::from_scaled;
+using sam::io::to_scaled;
 template <class F>
 void move_nodes(sam::Sam& sam, F&& f) {
     for (auto v : sam.nodes()) {
@@ -150,12 +150,11 @@ int run(const ReadOptions& o) {
                           std::to_string(original.cols) + " x " + std::to_string(original.rows) + " px is under 32 px a side, too small for a map");
     cv::Mat image = original;
     if (o.scale != 1.0) {
-        const cv::Size size(static_cast<int>(std::lround(original.cols * o.scale)), static_cast<int>(std::lround(original.rows * o.scale)));
-        if (size.width < 32 || size.height < 32)
+        if (std::lround(original.cols * o.scale) < 32 || std::lround(original.rows * o.scale) < 32)
             throw Error(io::display_name(o.input) + ": " + std::to_string(original.cols) + " x " + std::to_string(original.rows) +
                         " at --scale " + scale_text(o.scale) + " is under 32 px a side");
-        cv::resize(original, image, size, 0, 0, o.scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-        cli::log(1, "resampled to " + std::to_string(size.width) + " x " + std::to_string(size.height));
+        image = io::resample(original, o.scale);
+        cli::log(1, "resampled to " + std::to_string(image.cols) + " x " + std::to_string(image.rows));
     }
     nlohmann::json params;
     std::string scores_png;
@@ -164,9 +163,7 @@ int run(const ReadOptions& o) {
     if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
         if (map_type.empty()) map_type = sam.props().map_type;
-        move_nodes(sam, [&](cv::Point2d p) { return to_scaled(p, o.scale); });
-        sam.props().image_width = image.cols;
-        sam.props().image_height = image.rows;
+        io::scale_positions(sam, o.scale, image.size());
     } else {
         sam = run_nodes_stage(image, o, params, scores_png);
         if (map_type.empty()) map_type = sam.props().map_type;

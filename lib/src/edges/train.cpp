@@ -293,81 +293,15 @@ PhiEdge train_phi_edge(const std::vector<EdgeTrainMap>& maps, const EdgeTrainOpt
 #include <nlohmann/json.hpp>
 
 #include "sam/error.hpp"
-#include "sam/io/file.hpp"
-#include "sam/io/graphml.hpp"
-#include "sam/io/image.hpp"
-#include "sam/io/reference_json.hpp"
+#include "sam/io/map_list.hpp"
 
 namespace sam::edges {
 
-namespace {
-namespace fs = std::filesystem;
-
-EdgeTrainMap load_one(const fs::path& image, const fs::path& graph, const std::string& map_type) {
-    EdgeTrainMap m;
-    m.image = io::read_image(image.string());
-    const auto ext = graph.extension().string();
-    if (ext == ".json") {
-        io::ReferenceImportOptions ro;
-        ro.image_width = m.image.cols;
-        ro.image_height = m.image.rows;
-        ro.image = image.filename().string();
-        ro.map_type = map_type;
-        m.gt = io::read_reference_json(graph.string(), ro);
-        m.name = graph.stem().string();
-        if (m.name.size() > 6 && m.name.substr(m.name.size() - 6) == "_graph") m.name.resize(m.name.size() - 6);
-    } else {
-        m.gt = io::read_graphml(graph.string());
-        m.name = graph.stem().string();
-    }
-    return m;
-}
-}  // namespace
-
 std::vector<EdgeTrainMap> load_edge_maps(const std::string& source, const std::string& map_type) {
     std::vector<EdgeTrainMap> out;
-    const fs::path src(source);
-    if (fs::is_directory(src)) {
-        std::vector<fs::path> files;
-        for (const auto& e : fs::directory_iterator(src)) files.push_back(e.path());
-        std::sort(files.begin(), files.end());
-        for (const auto& f : files) {
-            const auto name = f.filename().string();
-            fs::path stem;
-            if (name.size() > 11 && name.substr(name.size() - 11) == "_graph.json") {
-                stem = src / name.substr(0, name.size() - 11);
-            } else if (f.extension() == ".graphml") {
-                stem = src / f.stem();
-            } else {
-                continue;
-            }
-            for (const char* ext : {".jpeg", ".jpg", ".png"}) {
-                fs::path img = stem;
-                img += ext;
-                if (fs::exists(img)) {
-                    out.push_back(load_one(img, f, map_type));
-                    break;
-                }
-            }
-        }
-        if (out.empty()) throw IoError(source + ": no annotated maps (NAME_graph.json or NAME.graphml beside an image)");
-        return out;
-    }
-    const std::string text = io::read_all(source);
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        throw FormatError(source, 0, std::string("not a JSON manifest: ") + e.what());
-    }
-    const auto& list = j.is_object() ? j.value("maps", nlohmann::json::array()) : j;
-    if (!list.is_array()) throw FormatError(source, 0, "manifest has no array of maps");
-    for (const auto& e : list) {
-        if (!e.is_object() || !e.contains("image") || !e.contains("graph"))
-            throw FormatError(source, 0, "manifest entry without \"image\" and \"graph\"");
-        const auto base = src.parent_path();
-        out.push_back(load_one(base / e["image"].get<std::string>(), base / e["graph"].get<std::string>(),
-                               e.value("type", map_type)));
+    for (const auto& entry : io::list_maps(source)) {
+        auto m = io::load_map(entry, map_type);
+        out.push_back({std::move(m.name), std::move(m.image), std::move(m.sam)});
     }
     return out;
 }

@@ -111,9 +111,8 @@ PhiEdge train_phi_edge(const std::vector<EdgeTrainMap>& maps, const EdgeTrainOpt
 
 namespace sam::edges {
 
-// Annotated maps from `source`: a directory in the reference layout (NAME_graph.json beside
-// NAME.jpeg/.jpg/.png) plus NAME.graphml beside NAME.png, sorted by name; or a .json manifest
-// (an array of {"image", "graph"} or {"maps": [...]}, paths relative to it). Throws IoError /
+// Annotated maps from `source`, a folder or a manifest (io::list_maps), each resampled by its
+// manifest scale; map_type for reference JSON whose entry names none. Throws IoError /
 // FormatError naming the file.
 std::vector<EdgeTrainMap> load_edge_maps(const std::string& source, const std::string& map_type = {});
 

@@ -20,14 +20,8 @@ struct TrainingMap {
     std::vector<std::pair<cv::Point2d, cv::Point2d>> routes;
 };
 
-// Maps from `source`:
-//  - a directory: every NAME_graph.json with NAME.jpeg/.jpg/.png beside it (reference layout),
-//    and every NAME.graphml with NAME.png beside it, sorted by name;
-//  - a .csv manifest: lines "image,graph" (paths relative to the manifest; a header line
-//    naming "image" is skipped; '#' comments);
-//  - a .json manifest: an array of {"image": ..., "graph": ...} or an object with "maps": [...]
-//    (sam-synth writes one of these).
-// Graph files are GraphML or reference JSON (by extension). Throws IoError / FormatError.
+// The maps `source` names (a folder or a manifest: io::list_maps), each resampled by its
+// manifest scale. Throws IoError / FormatError.
 std::vector<TrainingMap> load_maps(const std::string& source);
 // The maps of several sources, in order.
 std::vector<TrainingMap> load_maps(const std::vector<std::string>& sources);
