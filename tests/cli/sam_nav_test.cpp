@@ -318,11 +318,16 @@ TEST(SamNavCli, RunStopsAfterAGapInFrames) {
 
 TEST(SamNavCli, RunStopsOnWallClockSilence) {
     // Frames, 2 s of silence (--timeout 0.3), more frames: one stop line in between, carrying
-    // the last frame's time.
+    // the last frame's time. The silence starts once sam-nav has answered the first frames (its
+    // status lines are flushed one by one), not at a fixed time: a slow start (a loaded machine,
+    // a sanitizer build) must not swallow the gap.
     const auto dir = test::scratch_dir("sam_nav_silence_" + std::to_string(::getpid()));
     test::write_text(dir / "a.jsonl", frames(3));
     test::write_text(dir / "b.jsonl", frames(3, 0.6));
-    const std::string cmd = "(cat " + q(dir / "a.jsonl") + "; sleep 2; cat " + q(dir / "b.jsonl") + ") | " +
+    const std::string wait_answered = "i=0; while [ \"$(wc -l < " + q(dir / "out") +
+                                      ")\" -lt 3 ] && [ $i -lt 1200 ]; do sleep 0.05; i=$((i+1)); done; ";
+    test::write_text(dir / "out", "");
+    const std::string cmd = "(cat " + q(dir / "a.jsonl") + "; " + wait_answered + "sleep 2; cat " + q(dir / "b.jsonl") + ") | " +
                             test::tool_path("sam-nav") + " " + run_args("--timeout 0.3") + " >" + q(dir / "out") +
                             " 2>" + q(dir / "err");
     const int status = std::system(cmd.c_str());
