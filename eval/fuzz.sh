@@ -18,7 +18,7 @@ skipped when absent), FUZZ_JOBS (targets run at once, default 2).
 Exit: 0 when no target found anything, 1 otherwise, 2 on usage errors.
 Goal (issue 16): >= 10 million executions in total, 0 crashes, 0 leaks, 0 timeouts. The
 default is sized from the rates measured on a busy 2-core machine (eval/README.md, Fuzzing):
-about 2,200 executions a second over two jobs, so 9 x 1000 s / 2 = 75 minutes for 10 million.
+about 2,200 executions a second over two jobs, so 10 x 1000 s / 2 = 83 minutes for 10 million.
 EOF
 }
 set -euo pipefail
@@ -32,7 +32,7 @@ build=$root/build-fuzz
 work=$root/eval/out/fuzz
 shared=$(cd "$root/.." && pwd)/shared
 osmnx=/usr/share/doc/python-osmnx-doc/examples/tests/input_data
-all_targets=(graphml reference_json model_card gln frame_stream osm osm_pbf manifest train_manifest)
+all_targets=(graphml reference_json model_card gln frame_stream osm osm_pbf manifest train_manifest destinations)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")
 for t in "${targets[@]}"; do
@@ -83,6 +83,9 @@ cp_seeds reference_json "$root"/fuzz/seeds/reference_json/* "$shared"/data/refer
 cp_seeds manifest "$root"/fuzz/seeds/manifest/* "$root"/annotations/manifest.csv "$root"/eval/*.csv "$gen"/*/manifest.csv
 cp_seeds train_manifest "$root"/fuzz/seeds/train_manifest/* "$root"/annotations/manifest.csv "$gen"/*/manifest.csv
 cp_seeds model_card "$root"/fuzz/seeds/model_card/*
+cp_seeds destinations "$root"/fuzz/seeds/destinations/*
+# GraphML destinations: option byte 1, then a SAM.
+for f in "$root"/annotations/*.graphml; do prefix_seed destinations '\001' "$f" 65536; done
 # Model files: the option byte picks the expected type ('1' gln, '2' node, '3' edge); only
 # the header, card and the start of the weights matter to the envelope.
 for f in "$root"/models/*.gln; do prefix_seed model_card 1 "$f" 65536; done
@@ -100,9 +103,10 @@ done
 
 # ------------------------------------------------------------------ run
 declare -A max_len=([graphml]=65536 [reference_json]=65536 [model_card]=16384 [gln]=65536 [frame_stream]=16384
-                    [osm]=65536 [osm_pbf]=65536 [manifest]=4096 [train_manifest]=4096)
+                    [osm]=65536 [osm_pbf]=65536 [manifest]=4096 [train_manifest]=4096
+                    [destinations]=65536)
 declare -A dict=([graphml]=xml [osm]=xml [reference_json]=json [model_card]=json [gln]=json [frame_stream]=json
-                 [train_manifest]=json)
+                 [train_manifest]=json [destinations]=xml)
 run_one() {
   local t=$1 log=$work/$1/last.log
   local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -detect_leaks=1 -max_len="${max_len[$t]}"

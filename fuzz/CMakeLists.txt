@@ -33,10 +33,9 @@ gc_unused(manifest_fuzz)
 # The training manifest parser lives in the LibTorch stage's folder but needs no LibTorch
 # itself; its one source file is compiled here (instrumented like the libraries).
 sam_add_fuzz(train_manifest SOURCES ${SAM_SOURCE_DIR}/lib/src/train/dataset.cpp LIBS sam_io sam_graph)
-# No target for the --destinations files: sam-read's parser (nodes::read_destinations) is in
-# the LibTorch stage (lib/src/nodes), sam-annotate osm's (parse_destination) in an unnamed
-# namespace of the tool (tools/sam-annotate/cmd_osm.cpp); neither can be linked here. The
-# GraphML form of sam-read's goes through parse_graphml (graphml_fuzz).
+# sam-read's --destinations parser (io::parse_destinations). sam-annotate osm's (parse_destination)
+# is in an unnamed namespace of the tool (tools/sam-annotate/cmd_osm.cpp) and has no target.
+sam_add_fuzz(destinations LIBS sam_io sam_graph)
 
 # Seed maker for eval/fuzz.sh: PBF from OSM XML, small GLN files, binary frames. Not a fuzzer.
 add_executable(fuzz_seeds fuzz_seeds.cpp)

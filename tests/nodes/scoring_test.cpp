@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sam/error.hpp"
+#include "sam/io/destinations.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/nn/model_file.hpp"
 #include "sam/nodes/predict.hpp"
@@ -152,13 +153,13 @@ TEST(NodeModelFile, SaveLoadBitExactAndTypeChecked) {
 TEST(Destinations, TextAndGraphml) {
     const std::string txt = temp_path("dest.txt");
     std::ofstream(txt) << "# x y\n10 20\n30.5,40\n\n";
-    auto d = read_destinations(txt);
+    auto d = sam::io::read_destinations(txt);
     ASSERT_EQ(d.size(), 2u);
     EXPECT_EQ(d[1].x, 30.5);
     EXPECT_EQ(d[1].y, 40);
     std::ofstream(txt) << "10 20\n5 x\n";
     try {
-        read_destinations(txt);
+        sam::io::read_destinations(txt);
         FAIL();
     } catch (const sam::FormatError& e) {
         EXPECT_NE(std::string(e.what()).find(":2:"), std::string::npos) << e.what();
@@ -168,7 +169,7 @@ TEST(Destinations, TextAndGraphml) {
     EXPECT_EQ(*s.node(0).score, 0.9);
     const std::string gml = temp_path("dest.graphml");
     sam::io::write_graphml(s, gml, true);
-    auto g = read_destinations(gml);
+    auto g = sam::io::read_destinations(gml);
     ASSERT_EQ(g.size(), 1u);
     EXPECT_EQ(g[0].x, 7);
     std::filesystem::remove(txt);

@@ -16,6 +16,7 @@
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
 #include "sam/graph/validate.hpp"
+#include "sam/io/destinations.hpp"
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
@@ -76,7 +77,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     nodes::NodeOptions no = o.nodes;
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
     std::vector<cv::Point2d> destinations;
-    if (!o.destinations.empty()) destinations = nodes::read_destinations(o.destinations);
+    if (!o.destinations.empty()) destinations = io::read_destinations(o.destinations);
     for (auto& d : destinations) d = to_scaled(d, o.scale);
     GraphProps bounds;
     bounds.image_width = image.cols;

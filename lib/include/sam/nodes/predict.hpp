@@ -87,9 +87,4 @@ cv::Mat score_heatmap(const cv::Mat& image, const ScoreGrid& grid, double thresh
 Sam make_node_sam(const std::vector<ScoredPoint>& changepoints, const std::vector<cv::Point2d>& destinations,
                   int image_width, int image_height, const std::string& map_type);
 
-// Destinations from a file: GraphML (destination nodes; extension .graphml or content starting
-// with '<') or text with one "x y" or "x,y" pixel position per line ('#' comments).
-// Throws IoError / FormatError naming the file and line.
-std::vector<cv::Point2d> read_destinations(const std::string& path);
-
 }  // namespace sam::nodes
