@@ -12,6 +12,8 @@
 #include <unistd.h>
 #include <opencv2/imgproc.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/nodes/node_model.hpp"
@@ -229,4 +231,129 @@ TEST_F(SamRead, InterruptLeavesNoFiles) {
         EXPECT_EQ(WTERMSIG(status), sig);
         EXPECT_TRUE(names_in(out).empty()) << "signal " << sig << " left " << names_in(out).front();
     }
+}
+
+// --- batch mode (issue 12) -------------------------------------------------------------------
+
+// Several maps in one process: each SAM has the bytes of reading its map alone (but for the
+// thread count in the provenance, the same here), a bad map is reported by name, leaves no
+// output and does not stop the others, and the report has a line per map.
+TEST_F(SamRead, BatchMatchesSingleReadsAndIsolatesFailures) {
+    const auto d = dir.string();
+    cv::Mat img(70, 100, CV_8UC3, cv::Scalar::all(255));
+    cv::line(img, {50, 5}, {50, 65}, cv::Scalar::all(0), 3);
+    sam::io::write_image(img, d + "/other.png");
+    std::ofstream(dir / "bad.png") << "not a picture";
+    fs::create_directories(dir / "out");
+    const std::string common = "--stage nodes --threads 1 --model " + d + "/m.pt ";
+    EXPECT_EQ(run(common + "--out-dir " + d + "/out " + d + "/map.png " + d + "/bad.png " + d + "/other.png --report " + d +
+                  "/report.jsonl --draw svg"),
+              1);
+    const std::string err = slurp(dir / "err.txt");
+    EXPECT_NE(err.find("bad.png: not an image"), std::string::npos) << err;
+    EXPECT_NE(err.find("2 of 3 maps read, 1 failed"), std::string::npos) << err;
+    EXPECT_EQ(names_in(dir / "out"), (std::vector<std::string>{"map.graphml", "map.sam.svg", "other.graphml", "other.sam.svg"}));
+    for (const char* m : {"map", "other"}) {
+        ASSERT_EQ(run(common + d + "/" + m + ".png -o " + d + "/" + m + ".single.graphml"), 0);
+        EXPECT_EQ(slurp(dir / "out" / (std::string(m) + ".graphml")), slurp(dir / (std::string(m) + ".single.graphml"))) << m;
+    }
+    std::ifstream report(dir / "report.jsonl");
+    std::vector<nlohmann::json> lines;
+    for (std::string line; std::getline(report, line);) lines.push_back(nlohmann::json::parse(line));
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_EQ(lines[0]["status"], "ok");
+    EXPECT_GT(lines[0]["nodes"].get<int>(), 0);
+    EXPECT_EQ(lines[1]["status"], "failed");
+    EXPECT_NE(lines[1]["error"].get<std::string>().find("bad.png"), std::string::npos);
+    EXPECT_FALSE(lines[1].contains("nodes"));
+    EXPECT_EQ(lines[2]["input"], d + "/other.png");
+    EXPECT_EQ(lines[2]["output"], d + "/out/other.graphml");
+
+    // Resumed: the finished maps are left alone, the bad one fails again.
+    const auto before = slurp(dir / "out" / "map.graphml");
+    EXPECT_EQ(run(common + "--out-dir " + d + "/out " + d + "/map.png " + d + "/bad.png " + d + "/other.png --skip-existing --report " +
+                  d + "/again.csv"),
+              1);
+    const std::string csv = slurp(dir / "again.csv");
+    EXPECT_EQ(csv.substr(0, csv.find('\n')), "input,output,status,nodes,edges,seconds,error");
+    EXPECT_NE(csv.find(d + "/map.png," + d + "/out/map.graphml,skipped"), std::string::npos) << csv;
+    EXPECT_NE(csv.find(",failed,"), std::string::npos) << csv;
+    EXPECT_EQ(slurp(dir / "out" / "map.graphml"), before);
+    EXPECT_EQ(run(common + "--out-dir " + d + "/out " + d + "/map.png " + d + "/other.png --skip-existing"), 0);
+    // Without --skip-existing or --overwrite an existing output is that map's failure.
+    EXPECT_EQ(run(common + "--out-dir " + d + "/out " + d + "/map.png"), 1);
+    EXPECT_NE(slurp(dir / "err.txt").find("map.graphml: exists"), std::string::npos);
+}
+
+// --manifest: per-map destinations, outputs and types, paths relative to the manifest; a header
+// may name the columns in any order.
+TEST_F(SamRead, BatchManifestColumns) {
+    const auto d = dir.string();
+    fs::create_directories(dir / "list" / "res");
+    fs::copy_file(dir / "map.png", dir / "list" / "a.png");
+    fs::copy_file(dir / "dest.txt", dir / "list" / "a.txt");
+    std::ofstream(dir / "list" / "maps.csv") << "# two reads of one map\noutput,image,destinations\nres/one.graphml,a.png,a.txt\n"
+                                                "res/two.graphml,a.png,\n";
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt --manifest " + d + "/list/maps.csv"), 0) << slurp(dir / "err.txt");
+    const sam::Sam one = sam::io::read_graphml(d + "/list/res/one.graphml");
+    const sam::Sam two = sam::io::read_graphml(d + "/list/res/two.graphml");
+    EXPECT_EQ(one.count(sam::NodeKind::destination), 1u);
+    EXPECT_EQ(two.count(sam::NodeKind::destination), 0u);
+    EXPECT_EQ(one.count(sam::NodeKind::changepoint), two.count(sam::NodeKind::changepoint));
+    // Without a header: image[,destinations][,output][,type]; a bad type names the line.
+    std::ofstream(dir / "list" / "bad.csv") << "a.png,,res/three.graphml,sketch\na.png,,res/four.graphml,road\n";
+    EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --manifest " + d + "/list/bad.csv"), 1);
+    EXPECT_NE(slurp(dir / "err.txt").find("bad.csv:2: type 'road'"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_FALSE(fs::exists(dir / "list" / "res" / "three.graphml"));  // refused before any read
+}
+
+TEST_F(SamRead, BatchUsageErrors) {
+    const auto d = dir.string();
+    const std::string m = "--stage nodes --model " + d + "/m.pt ";
+    fs::create_directories(dir / "out");
+    EXPECT_EQ(run(m + d + "/map.png " + d + "/map.png"), 2);  // two maps, no --out-dir
+    EXPECT_NE(slurp(dir / "err.txt").find("--out-dir"), std::string::npos);
+    EXPECT_EQ(run(m + "--out-dir " + d + "/out " + d + "/map.png " + d + "/out/../map.png"), 2);
+    EXPECT_NE(slurp(dir / "err.txt").find("written by two maps"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_EQ(run(m + "--out-dir " + d + "/out " + d + "/map.png -o " + d + "/x.graphml"), 2);
+    EXPECT_EQ(run(m + "--out-dir " + d + "/out " + d + "/map.png --scores " + d + "/s.png"), 2);
+    EXPECT_EQ(run(m + "--out-dir " + d + "/out " + d + "/map.png --draw " + d + "/d.png"), 2);
+    EXPECT_EQ(run(m + "--out-dir " + d + "/out - < " + d + "/map.png"), 2);
+    EXPECT_EQ(run(m + "--out-dir " + d + "/nowhere " + d + "/map.png"), 1);
+    EXPECT_TRUE(names_in(dir / "out").empty());
+}
+
+// An interrupted batch: the maps read so far stay, the current one leaves no files, the report
+// ends at the last finished map, and --skip-existing takes it from there.
+TEST_F(SamRead, BatchInterruptKeepsFinishedMapsAndTheReport) {
+    cv::Mat big(1400, 2000, CV_8UC3, cv::Scalar::all(255));
+    for (int x = 100; x < 2000; x += 300) cv::line(big, {x, 50}, {x, 1350}, cv::Scalar::all(0), 3);
+    sam::io::write_image(big, (dir / "big.png").string());
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const std::string report = (dir / "report.jsonl").string();
+    // Per-patch scoring of the big map takes minutes: the signal always comes while it is read.
+    std::vector<std::string> args = {tool, "--stage", "nodes", "--per-patch", "--threads", "1", "--model", (dir / "m.pt").string(),
+                                     "--out-dir", out.string(), "--report", report, (dir / "map.png").string(),
+                                     (dir / "big.png").string()};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    ASSERT_EQ(::posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    bool seen = false;  // the big map's temporary file
+    for (int i = 0; i < 60000 && !seen; ++i) {
+        for (const auto& n : names_in(out)) seen = seen || n.find("big.graphml.tmp-") != std::string::npos;
+        if (!seen) ::usleep(1000);
+    }
+    ::kill(pid, seen ? SIGINT : SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(seen) << "the big map's temporary file never appeared";
+    ASSERT_TRUE(WIFSIGNALED(status));
+    EXPECT_EQ(WTERMSIG(status), SIGINT);
+    EXPECT_EQ(names_in(out), std::vector<std::string>{"map.graphml"});
+    const std::string lines = slurp(report);
+    EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 1) << lines;
+    EXPECT_NE(lines.find("\"status\":\"ok\""), std::string::npos) << lines;
 }

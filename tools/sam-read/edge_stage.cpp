@@ -62,10 +62,24 @@ Sam read_nodes_from(const std::string& path) {
     return sam;
 }
 
+nodes::NodeModel& ModelCache::node(const std::string& path) {
+    const std::lock_guard lock(m_lock);
+    auto& slot = m_node[path];
+    if (!slot) slot = std::make_unique<nodes::NodeModel>(nodes::NodeModel::load(path));
+    return *slot;
+}
+
+edges::LoadedEdgeModel& ModelCache::edge(const std::string& path) {
+    const std::lock_guard lock(m_lock);
+    auto& slot = m_edge[path];
+    if (!slot) slot = std::make_unique<edges::LoadedEdgeModel>(edges::load_edge_model(path));
+    return *slot;
+}
+
 void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
-                    nlohmann::json& params) {
+                    nlohmann::json& params, ModelCache& models) {
     const std::string path = o.model.empty() ? default_model(map_type, "edge") : o.model;
-    auto model = edges::load_edge_model(path);
+    auto& model = models.edge(path);
     edges::PredictOptions po;
     po.threshold = o.threshold;
     po.batch = o.batch;

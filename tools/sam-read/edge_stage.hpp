@@ -2,6 +2,9 @@
 // post-processing, on the nodes of the node stage or of --nodes-from.
 #pragma once
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -9,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "sam/edges/phi_edge.hpp"
 #include "sam/graph/sam.hpp"
+#include "sam/nodes/node_model.hpp"
 
 namespace sam::read {
 
@@ -38,10 +43,23 @@ std::string default_model(const std::string& map_type, const std::string& networ
 // The nodes of a GraphML file, without its edges. Throws IoError / FormatError.
 Sam read_nodes_from(const std::string& path);
 
+// The networks a run has loaded, by file: a batch loads each once, whatever the number of maps
+// (and whichever of its threads asks first).
+class ModelCache {
+public:
+    nodes::NodeModel& node(const std::string& path);
+    edges::LoadedEdgeModel& edge(const std::string& path);
+
+private:
+    std::mutex m_lock;
+    std::map<std::string, std::unique_ptr<nodes::NodeModel>> m_node;
+    std::map<std::string, std::unique_ptr<edges::LoadedEdgeModel>> m_edge;
+};
+
 // Predicts sam's edges on the map and post-processes them; records what it used under
 // params["edges"]. Drops changepoints no edge reaches unless the nodes were given (--nodes-from)
 // or --keep-isolated.
 void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
-                    nlohmann::json& params);
+                    nlohmann::json& params, ModelCache& models);
 
 }  // namespace sam::read

@@ -5,7 +5,14 @@
 //   sam-read --type sketch map.png -o sam.graphml --draw sam.png            (and an overlay picture)
 // The stages run in order (nodes, then edges and post-processing); --stage names the last.
 // Exit codes: 0 ok, 1 runtime/data error, 2 usage error.
+#include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <fstream>
 #include <sstream>
@@ -46,6 +53,12 @@ struct ReadOptions {
     bool per_patch = false;
     int threads = 2;
     double scale = 1.0;  // the map is resampled by this before it is read; outputs in its own pixels
+    // Batch mode (several maps in one process, docs/tools.md "sam-read: many maps"):
+    std::vector<std::string> inputs;  // the positional maps
+    std::string out_dir;              // outputs DIR/<stem>.graphml
+    std::string manifest;             // CSV of image[,destinations][,output][,type]
+    std::string report;               // a line per map (.csv, else JSON lines)
+    bool skip_existing = false;
     sam::nodes::NodeOptions nodes;
     sam::read::EdgeStageOptions edges;
     // nodes.refine stays at 2, the shift-and-stitch passes per axis that sam-train-export tunes
@@ -70,10 +83,11 @@ std::string scale_text(double f) {
 }
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
-sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& scores_png) {
+sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& scores_png,
+                         sam::read::ModelCache& models) {
     using namespace sam;
     const std::string model_path = o.node_model.empty() ? read::default_model(o.type, "node") : o.node_model;
-    nodes::NodeModel model = nodes::NodeModel::load(model_path);
+    nodes::NodeModel& model = models.node(model_path);
     nodes::NodeOptions no = o.nodes;
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
     std::vector<cv::Point2d> destinations;
@@ -113,7 +127,12 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     return sam;
 }
 
-int run(const ReadOptions& o) {
+struct ReadCounts {
+    std::size_t nodes = 0, edges = 0;
+};
+
+// One map: o.input into o.output (and o.draw, o.scores).
+int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* counts = nullptr) {
     using namespace sam;
     if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
@@ -143,7 +162,6 @@ int run(const ReadOptions& o) {
     std::optional<io::OutputFile> draw_out, scores_out;
     if (!o.draw.empty()) draw_out.emplace(o.draw, o.overwrite || o.draw == "-");
     if (!o.scores.empty()) scores_out.emplace(o.scores, o.overwrite || o.scores == "-");
-    nn::set_threads(o.threads);
     const cv::Mat original = io::read_image(o.input);
     // The networks look at patches of 32 px and more: a smaller map has nothing to read.
     if (original.cols < 32 || original.rows < 32)
@@ -166,11 +184,11 @@ int run(const ReadOptions& o) {
         if (map_type.empty()) map_type = sam.props().map_type;
         io::scale_positions(sam, o.scale, image.size());
     } else {
-        sam = run_nodes_stage(image, o, params, scores_png);
+        sam = run_nodes_stage(image, o, params, scores_png, models);
         if (map_type.empty()) map_type = sam.props().map_type;
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
-    if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params);
+    if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params, models);
     if (o.scale != 1.0) {
         // Back to the input's pixels: the SAM belongs to the map the user gave.
         move_nodes(sam, [&](cv::Point2d p) { return from_scaled(p, o.scale); });
@@ -198,7 +216,250 @@ int run(const ReadOptions& o) {
     put(graphml_out, graphml);
     if (draw_out) put(*draw_out, picture);
     if (scores_out) put(*scores_out, scores_png);
+    if (counts) *counts = {sam.num_nodes(), sam.num_edges()};
     return cli::exit_ok;
+}
+
+// --- batch mode ------------------------------------------------------------------------------
+
+struct BatchItem {
+    std::string image, destinations, output, type;
+};
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
+// The maps of --manifest: CSV lines image[,destinations][,output][,type], or a header naming
+// those columns; '#' comments; paths relative to the manifest's folder.
+std::vector<BatchItem> read_batch_manifest(const std::string& path) {
+    using namespace sam;
+    const std::string text = io::read_all(path);
+    const std::string name = io::display_name(path);
+    const std::filesystem::path base = path == "-" ? std::filesystem::path() : std::filesystem::path(path).parent_path();
+    auto resolve = [&](const std::string& p) {
+        if (p.empty() || std::filesystem::path(p).is_absolute() || base.empty()) return p;
+        return (base / p).string();
+    };
+    std::vector<int> column = {0, 1, 2, 3};  // image, destinations, output, type
+    std::vector<BatchItem> out;
+    std::istringstream in(text);
+    std::string line;
+    long number = 0;
+    bool first = true;
+    while (std::getline(in, line)) {
+        ++number;
+        if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+        if (line.empty()) continue;
+        std::vector<std::string> f;
+        std::istringstream fields(line);
+        for (std::string x; std::getline(fields, x, ',');) {
+            while (!x.empty() && (x.front() == ' ' || x.front() == '\t')) x.erase(x.begin());
+            while (!x.empty() && (x.back() == ' ' || x.back() == '\t')) x.pop_back();
+            f.push_back(x);
+        }
+        if (line.back() == ',') f.emplace_back();
+        if (first) {
+            first = false;
+            if (std::find(f.begin(), f.end(), "image") != f.end()) {
+                const char* names[] = {"image", "destinations", "output", "type"};
+                for (int c = 0; c < 4; ++c) {
+                    const auto at = std::find(f.begin(), f.end(), names[c]);
+                    column[c] = at == f.end() ? -1 : static_cast<int>(at - f.begin());
+                }
+                continue;
+            }
+            if (f.size() > 4) throw FormatError(name, number, "expected image[,destinations][,output][,type]");
+        }
+        auto get = [&](int c) { return column[c] >= 0 && column[c] < static_cast<int>(f.size()) ? f[column[c]] : std::string(); };
+        BatchItem item{resolve(get(0)), resolve(get(1)), resolve(get(2)), get(3)};
+        if (item.image.empty()) throw FormatError(name, number, "no image");
+        if (item.image == "-") throw FormatError(name, number, "a batch cannot read a map from stdin");
+        if (!item.type.empty() && item.type != "sketch" && item.type != "floorplan" && item.type != "satellite")
+            throw FormatError(name, number, "type '" + item.type + "' is not sketch, floorplan or satellite");
+        out.push_back(std::move(item));
+    }
+    if (out.empty()) throw FormatError(name, 0, "lists no maps");
+    return out;
+}
+
+std::string duration_text(double s) {
+    std::ostringstream t;
+    if (s >= 3600) t << static_cast<long>(s / 3600) << "h" << std::setw(2) << std::setfill('0') << static_cast<long>(s / 60) % 60 << "m";
+    else if (s >= 60) t << static_cast<long>(s / 60) << "m" << std::setw(2) << std::setfill('0') << static_cast<long>(s) % 60 << "s";
+    else t << static_cast<long>(s) << "s";
+    return t.str();
+}
+
+// Many maps, the models loaded once; each map's outputs are its own (written only when it has
+// succeeded), a failure is reported and the batch goes on. Exit 0 when every map was read (or
+// skipped as done), 1 when any failed.
+int run_batch(const ReadOptions& o) {
+    using namespace sam;
+    namespace fs = std::filesystem;
+    if (!o.output.empty() && o.output != "-") throw UsageError("-o names one output: with several maps or --manifest use --out-dir");
+    if (!o.scores.empty()) throw UsageError("--scores is for one map: not in a batch");
+    if (!o.destinations.empty()) throw UsageError("--destinations is for one map: in a batch give each map's in the --manifest");
+    if (!o.edges.nodes_from.empty()) throw UsageError("--nodes-from is for one map: not in a batch");
+    if (!o.draw.empty() && o.draw != "png" && o.draw != "svg")
+        throw UsageError("in a batch --draw takes the picture format, png or svg (each map's picture goes beside its SAM)");
+    if (o.skip_existing && o.overwrite) throw UsageError("--skip-existing and --overwrite contradict each other");
+    if (!o.out_dir.empty() && !fs::is_directory(o.out_dir)) throw IoError(o.out_dir + ": --out-dir is not a folder");
+    std::vector<BatchItem> items;
+    for (const auto& in : o.inputs) {
+        if (in == "-") throw UsageError("a batch cannot read a map from stdin");
+        items.push_back({in, {}, {}, {}});
+    }
+    if (!o.manifest.empty())
+        for (auto& item : read_batch_manifest(o.manifest)) items.push_back(std::move(item));
+    if (items.empty()) throw UsageError("no maps to read");
+    std::map<std::string, std::string> writer;  // output -> the map writing it
+    for (auto& item : items) {
+        if (item.output.empty()) {
+            if (o.out_dir.empty())
+                throw UsageError(item.image + ": no output named: give --out-dir (or the manifest's output column)");
+            item.output = (fs::path(o.out_dir) / (fs::path(item.image).stem().string() + ".graphml")).string();
+        }
+        std::error_code ec;
+        const std::string key = fs::weakly_canonical(item.output, ec).string();
+        if (auto [at, fresh] = writer.emplace(key.empty() ? item.output : key, item.image); !fresh)
+            throw UsageError(item.output + ": written by two maps, " + at->second + " and " + item.image);
+    }
+    // The report is written as the batch goes, a line per map, so that an interrupted batch's
+    // report says where it stopped.
+    std::ofstream report_file;
+    std::ostream* report = nullptr;
+    const bool report_csv = fs::path(o.report).extension() == ".csv";
+    if (o.report == "-") {
+        report = &std::cout;
+    } else if (!o.report.empty()) {
+        cli::require_new_output(o.report, o.overwrite);
+        if (writer.count(fs::weakly_canonical(o.report).string())) throw UsageError(o.report + ": --report is also a map's output");
+        report_file.open(o.report, std::ios::binary | std::ios::trunc);
+        if (!report_file) throw IoError(o.report + ": cannot open for writing: " + std::strerror(errno));
+        report = &report_file;
+    }
+    if (report && report_csv) *report << "input,output,status,nodes,edges,seconds,error\n" << std::flush;
+
+    // --threads maps side by side, each on one thread (nn::parallel_tasks inside a task runs in
+    // turn): the bytes of each map are its own either way, and the report keeps the maps' order.
+    nn::set_threads(o.threads);
+    read::ModelCache models;
+    const bool progress = cli::stderr_is_tty() && cli::log_enabled(0) && !cli::log_enabled(1);
+    const auto start = std::chrono::steady_clock::now();
+    struct Outcome {
+        bool finished = false;
+        std::string status, error;
+        ReadCounts counts;
+        double seconds = 0;
+    };
+    std::vector<Outcome> outcomes(items.size());
+    std::mutex lock;  // outcomes, the report, the counters and stderr
+    std::size_t done = 0, failed = 0, skipped = 0, emitted = 0;
+    auto clear_progress = [&] {
+        if (progress) std::cerr << "\r\033[K";
+    };
+    auto emit = [&](std::size_t i) {  // under the lock, in the maps' order
+        const auto& item = items[i];
+        const auto& r = outcomes[i];
+        if (report) {
+            if (report_csv) {
+                *report << csv_field(item.image) << ',' << csv_field(item.output) << ',' << r.status << ','
+                        << (r.status == "ok" ? std::to_string(r.counts.nodes) : "") << ','
+                        << (r.status == "ok" ? std::to_string(r.counts.edges) : "") << ',' << r.seconds << ','
+                        << csv_field(r.error) << '\n';
+            } else {
+                nlohmann::ordered_json j = {{"input", item.image}, {"output", item.output}, {"status", r.status}};
+                if (r.status == "ok") {
+                    j["nodes"] = r.counts.nodes;
+                    j["edges"] = r.counts.edges;
+                }
+                j["seconds"] = r.seconds;
+                if (!r.error.empty()) j["error"] = r.error;
+                *report << j.dump() << '\n';
+            }
+            report->flush();
+        }
+        if (!progress && r.status != "failed") {
+            std::ostringstream line;
+            line << "map " << i + 1 << "/" << items.size() << " " << item.image << ": " << r.status;
+            if (r.status == "ok") line << ", " << r.counts.nodes << " nodes, " << r.counts.edges << " edges";
+            line << ", " << std::fixed << std::setprecision(2) << r.seconds << " s";
+            cli::log(1, line.str());
+        }
+    };
+    nn::parallel_tasks(items.size(), [&](std::size_t i) {
+        const auto& item = items[i];
+        ReadOptions m = o;
+        m.input = item.image;
+        m.output = item.output;
+        m.destinations = item.destinations;
+        if (!item.type.empty()) m.type = item.type;
+        m.draw.clear();
+        if (!o.draw.empty()) {
+            fs::path pic = item.output;
+            if (pic.extension() == ".graphml") pic.replace_extension();
+            m.draw = pic.string() + ".sam." + o.draw;
+        }
+        Outcome r;
+        r.status = "ok";
+        const auto t0 = std::chrono::steady_clock::now();
+        std::error_code ec;
+        if (o.skip_existing && fs::exists(m.output, ec)) {
+            r.status = "skipped";
+        } else {
+            try {
+                read_map(m, models, &r.counts);
+            } catch (...) {
+                r.status = "failed";
+                r.error = cli::current_error_message();
+            }
+        }
+        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        r.finished = true;
+        const std::lock_guard guard(lock);
+        ++done;
+        if (r.status == "failed") {
+            ++failed;
+            clear_progress();
+            std::cerr << "sam-read: error: " << r.error << '\n';
+        }
+        if (r.status == "skipped") ++skipped;
+        outcomes[i] = std::move(r);
+        while (emitted < items.size() && outcomes[emitted].finished) emit(emitted++);
+        if (progress) {
+            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            const double rate = elapsed > 0 ? done / elapsed : 0;
+            std::cerr << "\r\033[Ksam-read: " << done << "/" << items.size() << " maps, " << std::fixed << std::setprecision(2)
+                      << rate << " maps/s, ETA " << duration_text(rate > 0 ? (items.size() - done) / rate : 0) << ", " << failed
+                      << " failed" << std::flush;
+        }
+    });
+    clear_progress();
+    std::ostringstream summary;
+    summary << (done - failed - skipped) << " of " << items.size() << " maps read";
+    if (skipped) summary << ", " << skipped << " skipped (output exists)";
+    summary << ", " << failed << " failed";
+    cli::log(0, summary.str());
+    if (report_file.is_open()) {
+        report_file.close();
+        if (!report_file) throw IoError(o.report + ": write failed");
+    }
+    return failed ? cli::exit_error : cli::exit_ok;
+}
+
+int run(ReadOptions o) {
+    const bool batch = o.inputs.size() > 1 || !o.out_dir.empty() || !o.manifest.empty() || !o.report.empty() || o.skip_existing;
+    if (batch) return run_batch(o);
+    o.input = o.inputs.empty() ? "-" : o.inputs.front();
+    if (o.output.empty()) o.output = "-";
+    sam::nn::set_threads(o.threads);
+    sam::read::ModelCache models;
+    return read_map(o, models);
 }
 
 }  // namespace
@@ -210,7 +471,7 @@ int main(int argc, char** argv) {
     sam::cli::CommonOptions common;
     sam::cli::add_common_options(app, common);
     ReadOptions o;
-    app.add_option("input", o.input, "Map image file, or - for stdin")->capture_default_str();
+    app.add_option("input", o.inputs, "Map image file, or - for stdin (several with --out-dir: a batch)");
     app.add_option("-o,--output", o.output, "GraphML output, - for stdout")->capture_default_str();
     app.add_option("--stage", o.stage, "Last stage to run: nodes or edges")->capture_default_str();
     app.add_option("--type", o.type, "Map type (sketch, floorplan, satellite): picks the bundled edge model")
@@ -242,6 +503,13 @@ int main(int argc, char** argv) {
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing output files");
+    auto* batch = app.add_option_group("Batch", "Many maps in one process (the models load once)");
+    batch->add_option("--out-dir", o.out_dir, "Write each map's SAM to DIR/<stem>.graphml (any number of maps)");
+    batch->add_option("--manifest", o.manifest,
+                      "CSV of maps: image[,destinations][,output][,type] a line, or a header naming those columns ('-' = stdin)");
+    batch->add_option("--report", o.report, "Also write a line per map: input, output, status, nodes, edges, seconds, error\n"
+                                            "(CSV for a .csv name, else JSON lines; '-' = stdout)");
+    batch->add_flag("--skip-existing", o.skip_existing, "Leave maps whose output exists (a finished map of an interrupted batch)");
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-read");
         return run(o);

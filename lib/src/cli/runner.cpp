@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <new>
 #include <sstream>
 
@@ -63,8 +64,12 @@ void require_new_output(const std::string& output, bool overwrite) {
         throw IoError(output + ": cannot write: folder " + folder.string() + " does not exist");
 }
 
+bool log_enabled(int level) { return !g_options.quiet && level <= g_options.verbosity; }
+
 void log(int level, const std::string& message) {
     if (g_options.quiet || level > g_options.verbosity) return;
+    static std::mutex one_line_at_a_time;  // tools that work on several threads log whole lines
+    const std::lock_guard lock(one_line_at_a_time);
     std::cerr << g_tool << ": " << message << '\n';
 }
 
@@ -83,6 +88,18 @@ std::string user_message(const std::string& what) {
 }
 
 }  // namespace
+
+std::string current_error_message() {
+    try {
+        throw;
+    } catch (const std::bad_alloc&) {
+        return "out of memory (the input is too large for this machine's memory; docs/tools.md, Limits)";
+    } catch (const std::exception& e) {
+        return user_message(e.what());
+    } catch (...) {
+        return "unknown failure";
+    }
+}
 
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
     const std::string tool = app.get_name();

@@ -42,17 +42,27 @@ int blas_threads() {
     return get ? get() : 0;
 }
 
+namespace {
+thread_local bool t_in_task = false;  // this thread is running a task of parallel_tasks
+}
+
 void parallel_tasks(std::size_t n, const std::function<void(std::size_t)>& task) {
     if (at::get_num_threads() != 1) set_threads(threads());  // a caller that never called set_threads
-    const std::size_t workers = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, threads())));
+    // Inside a task that runs beside others (sam-read's batch reads maps side by side) the tasks
+    // run in turn on this thread: the threads are already busy one level up.
+    const std::size_t workers =
+        t_in_task ? 1 : std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, threads())));
     std::vector<std::exception_ptr> errors(n);
     auto run_one = [&](std::size_t i) {
+        const bool outer = t_in_task;
+        t_in_task = t_in_task || workers > 1;  // one worker: the task may use the threads itself
         try {
             torch::NoGradGuard no_grad;
             task(i);
         } catch (...) {
             errors[i] = std::current_exception();
         }
+        t_in_task = outer;
     };
     // Tasks are handed out in order to the caller and workers - 1 more threads; which thread
     // runs one does not change what it computes.

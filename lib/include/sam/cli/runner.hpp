@@ -36,10 +36,17 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 // "<tool>: error: <message>" to stderr. Never lets an exception escape.
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
+// Inside a catch block: the one-line message cli::run would print for the exception being
+// handled (LibTorch backtraces cut, allocator failures as "out of memory ..."), for tools that
+// report a failure and go on (sam-read's batch mode).
+std::string current_error_message();
+
 // Log to stderr: level 0 = normal (suppressed by --quiet), 1 = -v, 2 = -vv.
 void log(int level, const std::string& message);
 void set_log_options(const CommonOptions& options, std::string tool);
 bool stderr_is_tty();
+// Whether log(level, ...) would print.
+bool log_enabled(int level);
 
 // A CLI11 check for a real number in [min, max] (in (min, max] when min_open) that also
 // refuses NaN and infinities, which CLI::Range lets through (every comparison with NaN is false).

@@ -31,7 +31,8 @@ int blas_threads();
 // with gradients off (LibTorch's grad mode is per thread), so a task computes the same bytes
 // whichever thread runs it and whatever runs beside it; tasks must only write their own
 // results. Rethrows the exception of the lowest-numbered task that threw, after all finished.
-// Calls set_threads(threads()) first when LibTorch is not on one thread per operation.
+// Calls set_threads(threads()) first when LibTorch is not on one thread per operation. Called
+// from inside a task that runs beside others, it runs its tasks in turn on the calling thread.
 void parallel_tasks(std::size_t n, const std::function<void(std::size_t)>& task);
 
 // Seeds LibTorch's generator (deterministic results for a seed).
