@@ -255,14 +255,7 @@ std::vector<BatchItem> read_batch_manifest(const std::string& path) {
         if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
         while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
         if (line.empty()) continue;
-        std::vector<std::string> f;
-        std::istringstream fields(line);
-        for (std::string x; std::getline(fields, x, ',');) {
-            while (!x.empty() && (x.front() == ' ' || x.front() == '\t')) x.erase(x.begin());
-            while (!x.empty() && (x.back() == ' ' || x.back() == '\t')) x.pop_back();
-            f.push_back(x);
-        }
-        if (line.back() == ',') f.emplace_back();
+        const std::vector<std::string> f = io::csv_fields(line);
         if (first) {
             first = false;
             if (std::find(f.begin(), f.end(), "image") != f.end()) {

@@ -40,19 +40,6 @@ double parse_scale(const std::string& text, const std::string& source, long line
     return f;
 }
 
-std::vector<std::string> split_csv(const std::string& line) {
-    std::vector<std::string> out;
-    std::string field;
-    std::istringstream in(line);
-    while (std::getline(in, field, ',')) {
-        while (!field.empty() && field.front() == ' ') field.erase(field.begin());
-        while (!field.empty() && (field.back() == ' ' || field.back() == '\r')) field.pop_back();
-        out.push_back(field);
-    }
-    if (!line.empty() && line.back() == ',') out.emplace_back();
-    return out;
-}
-
 std::vector<MapEntry> list_folder(const fs::path& folder) {
     std::vector<MapEntry> out;
     for (const auto& entry : fs::directory_iterator(folder)) {
@@ -125,7 +112,7 @@ std::vector<MapEntry> list_csv(const std::string& text, const std::string& sourc
         if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
         while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
         if (line.empty()) continue;
-        const auto fields = split_csv(line);
+        const auto fields = csv_fields(line);
         if (first) {
             first = false;
             if (std::find(fields.begin(), fields.end(), "image") != fields.end()) {
@@ -155,6 +142,20 @@ std::vector<MapEntry> list_csv(const std::string& text, const std::string& sourc
     return out;
 }
 }  // namespace
+
+std::vector<std::string> csv_fields(const std::string& line) {
+    std::vector<std::string> out;
+    std::string field;
+    std::istringstream in(line);
+    auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+    while (std::getline(in, field, ',')) {
+        while (!field.empty() && blank(field.front())) field.erase(field.begin());
+        while (!field.empty() && blank(field.back())) field.pop_back();
+        out.push_back(field);
+    }
+    if (!line.empty() && line.back() == ',') out.emplace_back();
+    return out;
+}
 
 std::vector<MapEntry> list_maps(const std::string& source) {
     const fs::path path(source);

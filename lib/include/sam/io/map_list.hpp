@@ -31,6 +31,10 @@ struct MapEntry {
 // FormatError (line or field at fault; a scale that is not a positive finite number).
 std::vector<MapEntry> list_maps(const std::string& source);
 
+// The fields of one line of a simple CSV (no quoting): split at commas, blanks trimmed; a
+// trailing comma gives an empty last field.
+std::vector<std::string> csv_fields(const std::string& line);
+
 // Pixel positions under a resampling by f (cv::resize maps pixel centres, so these two are
 // exact inverses).
 cv::Point2d to_scaled(cv::Point2d p, double f);
