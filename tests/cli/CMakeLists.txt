@@ -8,6 +8,11 @@ add_dependencies(determinism_cli_test sam-synth sam-nav)
 if(SAM_WITH_TORCH)
   sam_add_test(NAME sam_read_determinism_test SOURCES sam_read_determinism_test.cpp LIBS sam_io nlohmann_json::nlohmann_json)
   add_dependencies(sam_read_determinism_test sam-read sam-synth)
+  # The batch recipes of docs/batch.md (Makefile, GNU parallel); skipped without GNU parallel.
+  add_test(NAME batch_recipes
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_recipes_test.sh ${CMAKE_BINARY_DIR}/tools ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/scratch/batch_recipes)
+  set_tests_properties(batch_recipes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 # The bad-input matrix (issue 16): every tool and input against missing, empty, truncated, corrupt,
