@@ -237,39 +237,26 @@ std::string csv_field(const std::string& s) {
 // those columns; '#' comments; paths relative to the manifest's folder.
 std::vector<BatchItem> read_batch_manifest(const std::string& path) {
     using namespace sam;
-    const std::string text = io::read_all(path);
     const std::string name = io::display_name(path);
-    const std::filesystem::path base = path == "-" ? std::filesystem::path() : std::filesystem::path(path).parent_path();
-    auto resolve = [&](const std::string& p) {
-        if (p.empty() || std::filesystem::path(p).is_absolute() || base.empty()) return p;
-        return (base / p).string();
-    };
+    const std::string base = path == "-" ? std::string() : std::filesystem::path(path).parent_path().string();
+    const auto rows = io::csv_rows(io::read_all(path));
     std::vector<int> column = {0, 1, 2, 3};  // image, destinations, output, type
-    std::vector<BatchItem> out;
-    std::istringstream in(text);
-    std::string line;
-    long number = 0;
-    bool first = true;
-    while (std::getline(in, line)) {
-        ++number;
-        if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
-        while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
-        if (line.empty()) continue;
-        const std::vector<std::string> f = io::csv_fields(line);
-        if (first) {
-            first = false;
-            if (std::find(f.begin(), f.end(), "image") != f.end()) {
-                const char* names[] = {"image", "destinations", "output", "type"};
-                for (int c = 0; c < 4; ++c) {
-                    const auto at = std::find(f.begin(), f.end(), names[c]);
-                    column[c] = at == f.end() ? -1 : static_cast<int>(at - f.begin());
-                }
-                continue;
-            }
-            if (f.size() > 4) throw FormatError(name, number, "expected image[,destinations][,output][,type]");
+    std::size_t first = 0;
+    if (!rows.empty()) {
+        const auto& f = rows[0].fields;
+        if (std::find(f.begin(), f.end(), "image") != f.end()) {
+            column = io::csv_columns(f, {"image", "destinations", "output", "type"});
+            first = 1;
+        } else if (f.size() > 4) {
+            throw FormatError(name, rows[0].line, "expected image[,destinations][,output][,type]");
         }
+    }
+    std::vector<BatchItem> out;
+    for (std::size_t r = first; r < rows.size(); ++r) {
+        const auto& f = rows[r].fields;
+        const long number = rows[r].line;
         auto get = [&](int c) { return column[c] >= 0 && column[c] < static_cast<int>(f.size()) ? f[column[c]] : std::string(); };
-        BatchItem item{resolve(get(0)), resolve(get(1)), resolve(get(2)), get(3)};
+        BatchItem item{io::manifest_path(base, get(0)), io::manifest_path(base, get(1)), io::manifest_path(base, get(2)), get(3)};
         if (item.image.empty()) throw FormatError(name, number, "no image");
         if (item.image == "-") throw FormatError(name, number, "a batch cannot read a map from stdin");
         if (!item.type.empty() && item.type != "sketch" && item.type != "floorplan" && item.type != "satellite")

@@ -26,11 +26,6 @@ bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string resolve(const fs::path& base, const std::string& p) {
-    const fs::path q(p);
-    return (q.is_absolute() ? q : base / q).string();
-}
-
 double parse_scale(const std::string& text, const std::string& source, long line) {
     errno = 0;
     char* end = nullptr;
@@ -63,7 +58,7 @@ std::vector<MapEntry> list_folder(const fs::path& folder) {
     return out;
 }
 
-std::vector<MapEntry> list_json(const std::string& text, const std::string& source, const fs::path& base) {
+std::vector<MapEntry> list_json(const std::string& text, const std::string& source, const std::string& base) {
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(text);
@@ -92,51 +87,39 @@ std::vector<MapEntry> list_json(const std::string& text, const std::string& sour
                 throw FormatError(source, 0, at + ": \"scale\" is not a positive number");
             m.scale = s.get<double>();
         }
-        m.image = resolve(base, m.image);
-        m.graph = resolve(base, m.graph);
+        m.image = manifest_path(base, m.image);
+        m.graph = manifest_path(base, m.graph);
         out.push_back(std::move(m));
     }
     return out;
 }
 
-std::vector<MapEntry> list_csv(const std::string& text, const std::string& source, const fs::path& base) {
-    std::istringstream in(text);
-    std::string line;
-    long number = 0;
+std::vector<MapEntry> list_csv(const std::string& text, const std::string& source, const std::string& base) {
+    const auto rows = csv_rows(text);
     // Column indices; without a header, image and graph are the first two.
     int c_image = 0, c_graph = 1, c_scale = -1, c_type = -1;
-    bool first = true;
+    std::size_t first = 0;
+    if (!rows.empty() && std::find(rows[0].fields.begin(), rows[0].fields.end(), "image") != rows[0].fields.end()) {
+        const auto c = csv_columns(rows[0].fields, {"image", "graph", "graphml", "scale", "type"});
+        c_image = c[0];
+        c_graph = c[1] < 0 ? c[2] : c[2] < 0 ? c[1] : std::min(c[1], c[2]);  // whichever comes first
+        c_scale = c[3];
+        c_type = c[4];
+        if (c_graph < 0) throw FormatError(source, rows[0].line, "the header names no 'graph' or 'graphml' column");
+        first = 1;
+    }
     std::vector<MapEntry> out;
-    while (std::getline(in, line)) {
-        ++number;
-        if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
-        while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-        if (line.empty()) continue;
-        const auto fields = csv_fields(line);
-        if (first) {
-            first = false;
-            if (std::find(fields.begin(), fields.end(), "image") != fields.end()) {
-                c_image = c_graph = -1;
-                for (int i = 0; i < static_cast<int>(fields.size()); ++i) {
-                    const auto& f = fields[i];
-                    if (f == "image") c_image = i;
-                    else if ((f == "graph" || f == "graphml") && c_graph < 0) c_graph = i;
-                    else if (f == "scale") c_scale = i;
-                    else if (f == "type") c_type = i;
-                }
-                if (c_graph < 0) throw FormatError(source, number, "the header names no 'graph' or 'graphml' column");
-                continue;
-            }
-        }
+    for (std::size_t r = first; r < rows.size(); ++r) {
+        const auto& fields = rows[r].fields;
         auto field = [&](int c) { return c >= 0 && c < static_cast<int>(fields.size()) ? fields[c] : std::string(); };
         MapEntry m;
         m.image = field(c_image);
         m.graph = field(c_graph);
-        if (m.image.empty() || m.graph.empty()) throw FormatError(source, number, "expected 'image,graph'");
+        if (m.image.empty() || m.graph.empty()) throw FormatError(source, rows[r].line, "expected 'image,graph'");
         m.type = field(c_type);
-        if (c_scale >= 0) m.scale = parse_scale(field(c_scale), source, number);
-        m.image = resolve(base, m.image);
-        m.graph = resolve(base, m.graph);
+        if (c_scale >= 0) m.scale = parse_scale(field(c_scale), source, rows[r].line);
+        m.image = manifest_path(base, m.image);
+        m.graph = manifest_path(base, m.graph);
         out.push_back(std::move(m));
     }
     return out;
@@ -157,11 +140,40 @@ std::vector<std::string> csv_fields(const std::string& line) {
     return out;
 }
 
+std::vector<CsvRow> csv_rows(const std::string& text) {
+    std::vector<CsvRow> out;
+    std::istringstream in(text);
+    std::string line;
+    long number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+        if (line.empty()) continue;
+        out.push_back({number, csv_fields(line)});
+    }
+    return out;
+}
+
+std::vector<int> csv_columns(const std::vector<std::string>& header, const std::vector<std::string>& names) {
+    std::vector<int> out;
+    for (const auto& n : names) {
+        const auto at = std::find(header.begin(), header.end(), n);
+        out.push_back(at == header.end() ? -1 : static_cast<int>(at - header.begin()));
+    }
+    return out;
+}
+
+std::string manifest_path(const std::string& base, const std::string& path) {
+    if (path.empty() || base.empty() || fs::path(path).is_absolute()) return path;
+    return (fs::path(base) / path).string();
+}
+
 std::vector<MapEntry> list_maps(const std::string& source) {
     const fs::path path(source);
     if (fs::is_directory(path)) return list_folder(path);
     const std::string text = read_all(source);
-    const fs::path base = path.parent_path();
+    const std::string base = path.parent_path().string();
     auto out = ends_with(source, ".json") ? list_json(text, source, base) : list_csv(text, source, base);
     if (out.empty()) throw FormatError(source, 0, "manifest lists no maps");
     return out;

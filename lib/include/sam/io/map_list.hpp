@@ -35,6 +35,20 @@ std::vector<MapEntry> list_maps(const std::string& source);
 // trailing comma gives an empty last field.
 std::vector<std::string> csv_fields(const std::string& line);
 
+// The data lines of a CSV manifest, with their line numbers: '#' starts a comment, blank lines
+// are skipped, fields as csv_fields.
+struct CsvRow {
+    long line = 0;
+    std::vector<std::string> fields;
+};
+std::vector<CsvRow> csv_rows(const std::string& text);
+
+// Where each of names sits in a header row (-1: absent).
+std::vector<int> csv_columns(const std::vector<std::string>& header, const std::vector<std::string>& names);
+
+// A path a manifest names, relative to the manifest's folder `base` (empty: the working folder).
+std::string manifest_path(const std::string& base, const std::string& path);
+
 // Pixel positions under a resampling by f (cv::resize maps pixel centres, so these two are
 // exact inverses).
 cv::Point2d to_scaled(cv::Point2d p, double f);
