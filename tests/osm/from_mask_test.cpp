@@ -120,6 +120,49 @@ TEST(FromMask, CrossroadAndTFollowTheReferencePattern) {
     }
 }
 
+// Destinations given: the SAM is the part of the network they span. On the cross mask, the
+// west, north and east exits are destinations; the south arm and the spur lead to no
+// destination and go, so the crossroad is a T (3 arm changepoints) and the spur's T goes.
+TEST(FromMask, DestinationsKeepThePartTheySpan) {
+    osm::FromMaskOptions o;
+    o.destinations = {{4, 150}, {200, 3}, {396, 151}};
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(cross_mask(), o, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(st.destinations_at_ends, 3u);
+    EXPECT_EQ(st.destinations_on_roads, 0u);
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 3u);
+    EXPECT_EQ(count_kind(sam, NodeKind::changepoint), 3u);
+    EXPECT_EQ(st.junctions, 1u);
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        EXPECT_LT(n.y, 170) << "nothing of the south arm or the spur is left";
+        if (n.kind == NodeKind::destination) {  // at the destinations given
+            double best = 1e9;
+            for (const auto& d : o.destinations) best = std::min(best, std::hypot(n.x - d.x, n.y - d.y));
+            EXPECT_LT(best, 0.5);
+        }
+    }
+}
+
+// A destination on a road cuts it (the side beyond, leading to no destination, goes); one
+// far from every road is left out and counted.
+TEST(FromMask, DestinationOnARoadCutsItAndAFarOneIsLeftOut) {
+    osm::FromMaskOptions o;
+    o.destinations = {{100, 152}, {200, 3}, {396, 151}, {60, 40}};
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(cross_mask(), o, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(st.destinations_at_ends, 2u);
+    EXPECT_EQ(st.destinations_on_roads, 1u);
+    EXPECT_EQ(st.destinations_unsnapped, 1u);
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 3u);
+    for (auto v : sam.nodes()) EXPECT_GT(sam.node(v).x, 95) << "the west arm beyond (100, 152) is cut off";
+    // Without destinations the same mask keeps everything (the test above's pattern).
+    const Sam all = osm::sam_from_mask(cross_mask());
+    EXPECT_EQ(count_kind(all, NodeKind::destination), 5u);
+}
+
 TEST(FromMask, CornerGetsTwoNodesAndNoiseIsCleaned) {
     cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
     cv::rectangle(m, cv::Rect(0, 93, 207, 14), cv::Scalar(255), cv::FILLED);  // from the west to (200, 100)

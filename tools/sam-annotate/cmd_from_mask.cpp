@@ -9,6 +9,7 @@
 #include "sam/cli/runner.hpp"
 #include "sam/error.hpp"
 #include "sam/graph/validate.hpp"
+#include "sam/io/destinations.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/osm/from_mask.hpp"
@@ -70,6 +71,12 @@ public:
         app.add_option("--arm-fraction", m_opt.arm_fraction, "Arm offset at most this fraction of the arm's road")
             ->check(CLI::Range(0.05, 0.5))
             ->capture_default_str();
+        app.add_option("--destinations", m_destinations,
+                       "Destinations the SAM must end at (GraphML or text of 'x y' pixel positions): the SAM is the "
+                       "part of the road network they span; default: every dead end and exit");
+        app.add_option("--destination-snap", m_opt.destination_snap_px,
+                       "A destination farther than this (px) from every road is left out (default: 4 x road width)")
+            ->check(CLI::NonNegativeNumber);
         m_out.add(app, "Output SAM GraphML");
     }
 
@@ -86,9 +93,9 @@ public:
         }
         std::string why;
         if (!m_opt.is_valid(&why)) throw UsageError(why);
-        if (m_out.output != "-" && !m_out.overwrite && std::filesystem::exists(m_out.output))
-            throw IoError(m_out.output + ": exists; give --overwrite to replace it");
+        m_out.check();
 
+        if (!m_destinations.empty()) m_opt.destinations = io::read_destinations(m_destinations);
         const io::ImageSize size = io::image_size(m_image);
         const cv::Mat mask = io::read_image(m_mask);
         if (mask.cols != size.width || mask.rows != size.height)
@@ -106,7 +113,7 @@ public:
         sam.props().image = std::filesystem::path(m_image).filename().string();
         sam.props().provenance.tool = "sam-annotate from-mask";
         sam.props().provenance.version = cli::version();
-        const nlohmann::ordered_json params = {{"mask", std::filesystem::path(m_mask).filename().string()},
+        nlohmann::ordered_json params = {{"mask", std::filesystem::path(m_mask).filename().string()},
                                                {"road_width_px", st.road_width_px},
                                                {"road_width", m_width},
                                                {"node_k", m_opt.node_k},
@@ -119,6 +126,10 @@ public:
                                                {"max_deviation_px", m_opt.max_deviation_px},
                                                {"turn_threshold_deg", m_opt.turn_threshold_deg},
                                                {"arm_fraction", m_opt.arm_fraction}};
+        if (!m_destinations.empty()) {
+            params["destinations"] = std::filesystem::path(m_destinations).filename().string();
+            params["destination_snap_px"] = m_opt.destination_snap_px;
+        }
         sam.props().provenance.parameters = params.dump();
 
         const auto report = validate(sam);
@@ -129,6 +140,12 @@ public:
                         std::to_string(st.dead_ends) + " dead ends, " + std::to_string(st.exits) +
                         " exits; road width " + io::format_double(std::round(st.road_width_px * 100) / 100) + " px, " +
                         std::to_string(st.pruned_spurs) + " spurs pruned" +
+                        (m_destinations.empty()
+                             ? std::string()
+                             : "; destinations: " + std::to_string(st.destinations_at_ends) + " at road ends, " +
+                                   std::to_string(st.destinations_on_roads) + " on roads, " +
+                                   std::to_string(st.destinations_unsnapped) + " too far from a road (left out), " +
+                                   std::to_string(st.pruned_roads) + " roads pruned") +
                         (st.build.dropped_exits ? ", " + std::to_string(st.build.dropped_exits) +
                                                       " exits dropped (more than 3 per heading)"
                                                 : ""));
@@ -136,7 +153,7 @@ public:
     }
 
 private:
-    std::string m_image, m_mask, m_width = "auto";
+    std::string m_image, m_mask, m_width = "auto", m_destinations;
     osm::FromMaskOptions m_opt;
     OutputOptions m_out;
 };

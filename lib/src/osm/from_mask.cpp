@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <stdexcept>
@@ -305,6 +306,144 @@ bool intersect_lines(const std::vector<ArmLine>& lines, cv::Point2d& x, double& 
     return true;
 }
 
+// Nearest point of a polyline to p: distance, segment index and parameter on it.
+double nearest_on_line(const std::vector<GeoPoint>& line, const cv::Point2d& p, std::size_t& seg, double& t) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+        const cv::Point2d a(line[i].px, line[i].py), b(line[i + 1].px, line[i + 1].py), ab = b - a;
+        const double l2 = ab.dot(ab);
+        const double u = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+        const cv::Point2d q = a + u * ab;
+        const double d = std::hypot(p.x - q.x, p.y - q.y);
+        if (d < best) best = d, seg = i, t = u;
+    }
+    return best;
+}
+
+double line_length(const std::vector<GeoPoint>& line) {
+    double s = 0;
+    for (std::size_t i = 1; i < line.size(); ++i) s += std::hypot(line[i].px - line[i - 1].px, line[i].py - line[i - 1].py);
+    return s;
+}
+
+// Removes the roads flagged dead (the nodes left without a road go in simplify_road_network).
+void drop_dead(RoadNetwork& net, std::vector<char>& dead) {
+    std::vector<Road> roads;
+    for (std::size_t r = 0; r < net.roads.size(); ++r)
+        if (!dead[r]) roads.push_back(std::move(net.roads[r]));
+    net.roads = std::move(roads);
+    dead.assign(net.roads.size(), 0);
+}
+
+// FromMaskOptions::destinations: snap, cut, prune (see there). Pixel frame (mx = px).
+void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& dests, double snap, FromMaskStats& st) {
+    auto degrees = [&] {
+        std::vector<int> deg(net.nodes.size(), 0);
+        for (const auto& r : net.roads) ++deg[static_cast<std::size_t>(r.from)], ++deg[static_cast<std::size_t>(r.to)];
+        return deg;
+    };
+    auto is_end = [](RoadNodeKind k) { return k == RoadNodeKind::dead_end || k == RoadNodeKind::boundary; };
+    // 1. Snap each destination, in the order given.
+    for (const auto& d : dests) {
+        const auto deg = degrees();
+        int end = -1;
+        double de = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < net.nodes.size(); ++k) {
+            const auto& n = net.nodes[k];
+            if (!is_end(n.kind) || deg[k] != 1) continue;
+            const double dist = std::hypot(n.pos.px - d.x, n.pos.py - d.y);
+            if (dist < de) de = dist, end = static_cast<int>(k);
+        }
+        std::size_t road = 0, seg = 0;
+        double t = 0, dr = std::numeric_limits<double>::infinity();
+        for (std::size_t r = 0; r < net.roads.size(); ++r) {
+            std::size_t s = 0;
+            double u = 0;
+            const double dist = nearest_on_line(net.roads[r].line, d, s, u);
+            if (dist < dr) dr = dist, road = r, seg = s, t = u;
+        }
+        const GeoPoint at = pixel_point(d.x, d.y);
+        // A free end close by wins over a road point a little closer: roads end short of where
+        // an annotator put the destination, or run on past it.
+        if (end >= 0 && de <= snap && de <= dr + 0.5 * snap) {
+            auto& n = net.nodes[static_cast<std::size_t>(end)];
+            n.kind = RoadNodeKind::destination;
+            n.pos = at;
+            for (auto& r : net.roads) {
+                if (r.from == end) r.line.front() = at;
+                if (r.to == end) r.line.back() = at;
+            }
+            ++st.destinations_at_ends;
+        } else if (dr <= snap) {
+            // Cut the road at its nearest point: from -> destination, destination -> to.
+            const int k = static_cast<int>(net.nodes.size());
+            RoadNode n;
+            n.kind = RoadNodeKind::destination;
+            n.pos = at;
+            net.nodes.push_back(n);
+            Road& r = net.roads[road];
+            Road second = r;
+            std::vector<GeoPoint> first_line(r.line.begin(), r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1);
+            first_line.push_back(at);
+            second.line.assign(r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1, r.line.end());
+            second.line.insert(second.line.begin(), at);
+            (void)t;
+            r.line = std::move(first_line);
+            r.to = k;
+            second.from = k;
+            net.roads.push_back(std::move(second));
+            ++st.destinations_on_roads;
+        } else {
+            ++st.destinations_unsnapped;
+        }
+    }
+    if (st.destinations_at_ends + st.destinations_on_roads == 0) return;  // nothing to span: keep it all
+
+    std::vector<char> dead(net.roads.size(), 0);
+    auto prune = [&] {
+        for (;;) {
+            const auto deg = degrees();
+            bool changed = false;
+            for (std::size_t r = 0; r < net.roads.size(); ++r)
+                for (int k : {net.roads[r].from, net.roads[r].to})
+                    if (!dead[r] && deg[static_cast<std::size_t>(k)] == 1 &&
+                        net.nodes[static_cast<std::size_t>(k)].kind != RoadNodeKind::destination)
+                        dead[r] = 1, changed = true, ++st.pruned_roads;
+            drop_dead(net, dead);
+            if (!changed) return;
+        }
+    };
+    prune();
+    // 2. A destination cut into a road whose both sides lead on: the SAM's destinations are
+    // road ends (out-degree 1), so the shorter side is cut off there and pruned back.
+    for (;;) {
+        const auto deg = degrees();
+        std::size_t cut = net.roads.size();
+        double shortest = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < net.nodes.size() && cut == net.roads.size(); ++k) {
+            if (net.nodes[k].kind != RoadNodeKind::destination || deg[k] < 2) continue;
+            for (std::size_t r = 0; r < net.roads.size(); ++r)
+                if ((net.roads[r].from == static_cast<int>(k) || net.roads[r].to == static_cast<int>(k)) &&
+                    line_length(net.roads[r].line) < shortest)
+                    shortest = line_length(net.roads[r].line), cut = r;
+        }
+        if (cut == net.roads.size()) break;
+        dead[cut] = 1;
+        ++st.pruned_roads;
+        drop_dead(net, dead);
+        prune();
+    }
+    // 3. Components without a destination go.
+    UnionFind uf(net.nodes.size());
+    for (const auto& r : net.roads) uf.unite(r.from, r.to);
+    std::vector<char> has(net.nodes.size(), 0);
+    for (std::size_t k = 0; k < net.nodes.size(); ++k)
+        if (net.nodes[k].kind == RoadNodeKind::destination) has[static_cast<std::size_t>(uf.find(static_cast<int>(k)))] = 1;
+    for (std::size_t r = 0; r < net.roads.size(); ++r)
+        if (!has[static_cast<std::size_t>(uf.find(net.roads[r].from))]) dead[r] = 1, ++st.pruned_roads;
+    drop_dead(net, dead);
+}
+
 }  // namespace
 
 bool FromMaskOptions::is_valid(std::string* error) const {
@@ -326,6 +465,9 @@ bool FromMaskOptions::is_valid(std::string* error) const {
     if (!(merge_collinear_k >= 0) || merge_collinear_k > 10 || !(merge_residual_k > 0) || merge_residual_k > 10 ||
         !(merge_arm_from_k >= 0) || !(merge_arm_to_k > merge_arm_from_k) || merge_arm_to_k > 100)
         return fail("crossroad merge factors out of range");
+    if (!std::isfinite(destination_snap_px)) return fail("destination snap distance must be finite");
+    for (const auto& d : destinations)
+        if (!std::isfinite(d.x) || !std::isfinite(d.y)) return fail("destination positions must be finite");
     return true;
 }
 
@@ -664,6 +806,10 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
             if (end == 0) std::reverse(r.line.begin(), r.line.end());
         }
     }
+
+    // 5b. The part the user's destinations span.
+    if (!opt.destinations.empty())
+        restrict_to_destinations(net, opt.destinations, opt.destination_snap_px >= 0 ? opt.destination_snap_px : 4.0 * width, st);
 
     // 6. Splice pass-through nodes, split sharp bends into corners (the OSM pipeline's code).
     NetworkOptions no;

@@ -56,6 +56,14 @@ struct FromMaskOptions {
     double uturn_deg = 160.0;
     // An end within this many pixels of the image border is an exit (boundary destination).
     double border_px = 2.0;
+    // Destinations the SAM must end at (pixels; a user's destinations, as sam-read takes
+    // them). Each snaps to the nearest free road end within destination_snap_px (moved onto
+    // the destination), else to the nearest road point within it (the road is cut there); then
+    // road ends that are no destination are pruned, repeatedly, and road components that hold
+    // no destination are dropped: the SAM is the part of the mask's network the destinations
+    // span. Empty: every dead end and exit is a destination.
+    std::vector<cv::Point2d> destinations;
+    double destination_snap_px = -1.0;  // < 0 = auto: 4 x the road width
 
     // false with a message when a value is out of range.
     bool is_valid(std::string* error) const;
@@ -66,6 +74,10 @@ struct FromMaskStats {
     std::size_t road_pixels = 0, skeleton_pixels = 0;
     std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
     std::size_t merged_crossroads = 0;  // junction pairs merged into one crossroad (merge_collinear_k)
+    // Destinations given (FromMaskOptions::destinations): snapped to a road end / cut into a
+    // road / farther than the snap distance from any road (left out of the SAM).
+    std::size_t destinations_at_ends = 0, destinations_on_roads = 0, destinations_unsnapped = 0;
+    std::size_t pruned_roads = 0;  // roads pruned because they lead to no destination
     std::size_t junctions = 0, corners = 0, dead_ends = 0, exits = 0;
     SamBuildStats build;
 };
