@@ -1,3 +1,7 @@
+# The shared runner (issue 13): exit codes, common options after a subcommand, --threads, output checks.
+sam_add_test(NAME cli_runner_test SOURCES runner_test.cpp LIBS sam_cli sam_io)
+sam_add_test(NAME cli_consistency_test SOURCES cli_consistency_test.cpp LIBS sam_io)
+add_dependencies(cli_consistency_test sam-annotate sam-eval sam-nav sam-synth)
 sam_add_test(NAME sam_annotate_cli_test SOURCES sam_annotate_test.cpp LIBS sam_io)
 add_dependencies(sam_annotate_cli_test sam-annotate)
 sam_add_test(NAME sam_nav_cli_test SOURCES sam_nav_test.cpp LIBS sam_nav sam_io)

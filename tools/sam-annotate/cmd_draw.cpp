@@ -55,8 +55,7 @@ public:
             format = f;
         }
         // Refuse early, before any work, rather than fail at the rename.
-        if (m_out.output != "-" && !m_out.overwrite && std::filesystem::exists(m_out.output))
-            throw IoError(m_out.output + ": exists; give --overwrite to replace it");
+        m_out.check();
 
         const cv::Mat map = io::read_image(m_map);
         const Sam sam = io::read_graphml(m_sam);

@@ -63,6 +63,7 @@ public:
         for (const auto* o : {"--host", "--port", "--format", "--type", "--line-scale"})
             if (m_app->count(o) > 0) throw UsageError(std::string(o) + " needs --serve");
         m_input = m_inputs[0];
+        m_out.check();
         const std::string file = io::display_name(m_input);
         Sam sam = io::read_graphml(m_input);
         auto node = [&](const std::string& id) {
@@ -220,6 +221,7 @@ int EditCommand::serve() {
     so.overwrite = m_out.overwrite || same_file;
     so.start_is_output = same_file;
     so.line_scale = m_line_scale;
+    cli::require_new_output(so.output, so.overwrite);  // before the map is read (the session checks again)
     cv::Mat map = io::read_image(map_path);
     std::unique_ptr<edit::Session> session;
     try {

@@ -20,6 +20,7 @@ public:
         m_out.add(app, "Output JSON");
     }
     int run() override {
+        m_out.check();
         Sam sam = io::read_graphml(m_input);
         io::require_finite_positions(sam, io::display_name(m_input));  // the reference format cannot hold them
         if (m_height > 0) sam.props().image_height = m_height;

@@ -31,6 +31,7 @@ public:
         m_out.add(app, "Output GraphML");
     }
     int run() override {
+        m_out.check();
         const std::string text = io::read_all(m_input);
         io::ReferenceImportOptions opt;
         opt.map_type = m_type;

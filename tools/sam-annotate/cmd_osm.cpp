@@ -121,6 +121,8 @@ public:
     }
 
     int run() override {
+        m_out.check();
+        if (!m_junctions.empty()) cli::require_new_output(m_junctions, m_out.overwrite);
         const osm::GeoReference ref = osm::read_georeference(m_image, m_geo);
         const osm::GeoFrame frame(ref);
         cli::log(1, m_image + ": " + std::to_string(ref.width) + " x " + std::to_string(ref.height) + " px, " +
@@ -257,6 +259,7 @@ public:
         m_out.add(app, "Output");
     }
     int run() override {
+        m_out.check();
         const Sam sam = io::read_graphml(m_input);
         try {
             write_text(m_format == "geojson" ? osm::to_geojson(sam) : osm::to_osmnx_graphml(sam), m_out);

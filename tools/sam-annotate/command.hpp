@@ -24,6 +24,8 @@ struct OutputOptions {
     std::string output = "-";
     bool overwrite = false;
     void add(CLI::App& app, const char* what);
+    // Before any work: the output may be written (cli::require_new_output; exit 1 otherwise).
+    void check() const;
 };
 
 // Every subcommand, in the order of the help text (commands.cpp).

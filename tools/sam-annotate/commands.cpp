@@ -1,5 +1,7 @@
 #include "command.hpp"
 
+#include "sam/cli/runner.hpp"
+
 namespace sam::annotate {
 
 std::unique_ptr<Command> make_import_command();
@@ -15,6 +17,8 @@ void OutputOptions::add(CLI::App& app, const char* what) {
     app.add_option("-o,--output", output, std::string(what) + " ('-' = stdout)")->capture_default_str();
     app.add_flag("--overwrite", overwrite, "Replace an existing output file");
 }
+
+void OutputOptions::check() const { cli::require_new_output(output, overwrite); }
 
 std::vector<std::unique_ptr<Command>> all_commands() {
     std::vector<std::unique_ptr<Command>> out;

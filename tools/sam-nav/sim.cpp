@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -56,6 +58,7 @@ int run_sim(const SimArgs& a, const std::string& self) {
         std::error_code ec;
         std::filesystem::create_directories(a.pictures, ec);
         if (ec) throw IoError(a.pictures + ": cannot create the folder: " + ec.message());
+        if (::access(a.pictures.c_str(), W_OK | X_OK) != 0) throw IoError(a.pictures + ": cannot write: the folder is not writable");
     }
 
     std::unique_ptr<nav::GlnScorer> scorer;

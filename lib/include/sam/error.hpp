@@ -19,6 +19,15 @@ public:
     using Error::Error;
 };
 
+// An output exists and the tool was not told to replace it (--overwrite): a runtime error,
+// exit code 1, in every tool (as osmium-tool and GDAL treat it). The message is always
+// "PATH: exists (use --overwrite to replace it)", then `detail` when given.
+class OutputExistsError : public IoError {
+public:
+    explicit OutputExistsError(const std::string& path, const std::string& detail = {})
+        : IoError(path + ": exists (use --overwrite to replace it)" + (detail.empty() ? std::string() : "; " + detail)) {}
+};
+
 // A file's content is malformed. The message names the file and, where known, the line.
 class FormatError : public Error {
 public:

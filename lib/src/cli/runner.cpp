@@ -1,12 +1,15 @@
 #include "sam/cli/runner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <new>
 #include <sstream>
+#include <thread>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "sam/error.hpp"
@@ -25,6 +28,15 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
     app.set_version_flag("--version", std::string(app.get_name()) + " " + version());
     app.add_flag("-v,--verbose", options.verbosity, "More log output on stderr (repeat for more)");
     app.add_flag("-q,--quiet", options.quiet, "Only errors on stderr");
+}
+
+int default_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
+CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& what) {
+    threads = default_threads();
+    // No default shown in the help: it is this machine's, and the help (and the man pages made
+    // from it) must read the same everywhere.
+    return app.add_option("--threads", threads, what + " (default: number of cores)")->check(CLI::Range(1, 1024));
 }
 
 void set_log_options(const CommonOptions& options, std::string tool) {
@@ -56,12 +68,21 @@ CLI::Validator finite_range(double min, double max, bool min_open) {
 }
 
 void require_new_output(const std::string& output, bool overwrite) {
+    namespace fs = std::filesystem;
     if (output == "-") return;
-    if (!overwrite && std::filesystem::exists(output)) throw UsageError(output + " exists (use --overwrite)");
-    const auto folder = std::filesystem::path(output).parent_path();
+    struct stat st {};
+    if (::stat(output.c_str(), &st) == 0) {
+        if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) || S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode)) return;  // written in place
+        if (S_ISDIR(st.st_mode)) throw IoError(output + ": is a directory, not a file");
+        if (!overwrite) throw OutputExistsError(output);
+    }
+    const fs::path folder = fs::path(output).parent_path().empty() ? fs::path(".") : fs::path(output).parent_path();
     std::error_code ec;
-    if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
-        throw IoError(output + ": cannot write: folder " + folder.string() + " does not exist");
+    if (!fs::exists(folder, ec)) throw IoError(output + ": cannot write: folder " + folder.string() + " does not exist");
+    if (!fs::is_directory(folder, ec)) throw IoError(output + ": cannot write: " + folder.string() + " is not a folder");
+    // The temporary file goes beside the output (io::OutputFile): the folder must take new files.
+    if (::access(folder.c_str(), W_OK | X_OK) != 0)
+        throw IoError(output + ": cannot write: folder " + folder.string() + " is not writable");
 }
 
 bool log_enabled(int level) { return !g_options.quiet && level <= g_options.verbosity; }
@@ -101,9 +122,23 @@ std::string current_error_message() {
     }
 }
 
+namespace {
+
+// Every named subcommand hands the options it does not know to its parent, so -q, -v and
+// --version (the root app's) work after a subcommand as well as before it.
+void fall_through(CLI::App& app) {
+    for (CLI::App* sub : app.get_subcommands([](CLI::App* s) { return !s->get_name().empty(); })) {
+        sub->fallthrough();
+        fall_through(*sub);
+    }
+}
+
+}  // namespace
+
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
     const std::string tool = app.get_name();
     io::install_interrupt_cleanup();
+    fall_through(app);
     try {
         try {
             app.parse(argc, argv);
@@ -122,6 +157,11 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
     } catch (const UsageError& e) {
         std::cerr << tool << ": usage error: " << e.what() << "\n";
         return exit_usage;
+    } catch (const OutputExistsError& e) {
+        // Said here, not left to the std::exception below, so that the code of "output exists"
+        // is decided in this one line whatever the class hierarchy becomes.
+        std::cerr << tool << ": error: " << e.what() << "\n";
+        return exit_error;
     } catch (const CLI::ParseError& e) {
         std::cerr << tool << ": usage error: " << e.what() << "\n";
         return exit_usage;

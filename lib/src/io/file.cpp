@@ -150,8 +150,7 @@ OutputFile::OutputFile(std::string path, bool overwrite) : m_path(std::move(path
         if (!*m_file) throw IoError(m_path + ": cannot open for writing: " + std::strerror(errno));
         return;
     }
-    if (!overwrite && std::filesystem::exists(st))
-        throw IoError(m_path + ": exists (use --overwrite to replace it)");
+    if (!overwrite && std::filesystem::exists(st)) throw OutputExistsError(m_path);
     std::filesystem::path dest(m_path);
     std::filesystem::path dir = dest.has_parent_path() ? dest.parent_path() : std::filesystem::path(".");
     if (!std::filesystem::is_directory(dir, ec))
@@ -229,7 +228,7 @@ void OutputFile::commit() {
                 err = ::link(m_temp.c_str(), m_path.c_str()) == 0 ? 0 : errno;
                 if (err == 0) ::unlink(m_temp.c_str());
             }
-            if (err == EEXIST) throw IoError(m_path + ": exists (use --overwrite to replace it); another writer created it meanwhile");
+            if (err == EEXIST) throw OutputExistsError(m_path, "another writer created it meanwhile");
             if (err != 0) throw IoError(m_path + ": cannot rename temporary file into place: " + std::strerror(err));
         }
     }

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <Eigen/Dense>
 
 #include "sam/cli/runner.hpp"
@@ -97,6 +99,7 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
     fs::create_directories(o.out_dir, ec);
     if (ec || !fs::is_directory(o.out_dir))
         throw IoError(o.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : std::string()));
+    if (::access(o.out_dir.c_str(), W_OK | X_OK) != 0) throw IoError(o.out_dir + ": cannot write: the folder is not writable");
     const fs::path dir(o.out_dir);
     // manifest.csv is written last and marks a complete dataset, which only --overwrite
     // replaces (refused up front rather than after writing half a dataset). A folder without
@@ -106,7 +109,7 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
     // marked unfinished, not an old manifest over a mix of old and new maps.
     const fs::path manifest = dir / "manifest.csv";
     if (fs::exists(manifest, ec)) {
-        if (!o.overwrite) throw IoError(manifest.string() + ": exists: the folder holds a complete dataset (use --overwrite)");
+        if (!o.overwrite) throw OutputExistsError(manifest.string(), "the folder holds a complete dataset");
         fs::remove(manifest, ec);
         if (ec) throw IoError(manifest.string() + ": cannot remove the old manifest: " + ec.message());
     }

@@ -38,7 +38,7 @@ std::string wkt_of(int epsg) {
 void write_geotiff(const cv::Mat& image, const Transform& T, const World& w, const GeoReference& ref,
                    const std::string& path, bool overwrite) {
     if (T.warped() || T.rotated()) throw Error("synth: a GeoTIFF needs a north-up, un-warped rendering");
-    if (!overwrite && std::filesystem::exists(path)) throw IoError(path + ": exists (use --overwrite)");
+    if (!overwrite && std::filesystem::exists(path)) throw OutputExistsError(path);
     GDALAllRegister();
     GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
     if (!drv) throw Error("synth: GDAL has no GTiff driver");

@@ -283,7 +283,7 @@ GlnTrainReport train_gln(const std::vector<GlnSample>& train, const std::vector<
     check_samples(train, "training", arch);
     check_samples(val, "validation", arch);
     if (!overwrite && out_path != "-" && std::filesystem::exists(out_path))
-        throw IoError(out_path + ": exists (pass overwrite to replace it)");
+        throw OutputExistsError(out_path);
 
     const auto start = Clock::now();
     auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };

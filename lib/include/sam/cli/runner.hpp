@@ -2,7 +2,8 @@
 //
 // Exit codes (every tool, documented in docs/tools.md):
 //   0  success
-//   1  runtime or data error (missing file, malformed input, invalid SAM, ...)
+//   1  runtime or data error (missing file, malformed input, invalid SAM, an output that
+//      exists without --overwrite, ...)
 //   2  usage error (bad options)
 //   3  sam-eval only: a --min-precision / --min-recall threshold was missed
 #pragma once
@@ -28,12 +29,24 @@ struct CommonOptions {
 // Version string of the toolchain.
 const char* version();
 
-// Adds --version, -v/--verbose and -q/--quiet to app.
+// Adds --version, -v/--verbose and -q/--quiet to app. cli::run makes them valid anywhere on
+// the command line, after a subcommand too (`sam-annotate validate -q FILE`).
 void add_common_options(CLI::App& app, CommonOptions& options);
+
+// The default of every --threads: the machine's cores (std::thread::hardware_concurrency),
+// at least 1.
+int default_threads();
+
+// Adds --threads to app, bound to threads (set here to default_threads()), in [1, 1024], its
+// help `what` followed by "(default: number of cores)". One definition for every tool.
+CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& what);
 
 // Parses argv, then runs body (which returns the exit code). Maps CLI11 parse errors to 2
 // (help to 0), sam::UsageError to 2, sam::Error and other std::exceptions to 1, printing
-// "<tool>: error: <message>" to stderr. Never lets an exception escape.
+// "<tool>: error: <message>" to stderr; sam::OutputExistsError (an output exists, no
+// --overwrite) is one of those runtime errors, exit 1, in every tool. Every subcommand of app
+// passes the options it does not know to its parent (CLI11 fallthrough), so the common
+// options work before and after a subcommand. Never lets an exception escape.
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
 // Inside a catch block: the one-line message cli::run would print for the exception being
@@ -52,9 +65,11 @@ bool log_enabled(int level);
 // refuses NaN and infinities, which CLI::Range lets through (every comparison with NaN is false).
 CLI::Validator finite_range(double min, double max, bool min_open = false);
 
-// Throws UsageError when output (not "-") exists and overwrite is off, and IoError when its
-// folder does not exist: for tools that check before long work (training takes minutes to
-// hours) rather than when they write.
+// Whether output may be written, checked before any slow work (reading models, training,
+// reading a large map) rather than when the tool writes: throws OutputExistsError when output
+// exists and overwrite is off, IoError when output is a folder, or when its folder does not
+// exist, is not a folder or is not writable. "-" (stdout) and devices (/dev/null, a FIFO:
+// written in place) always pass. The write itself (io::OutputFile) checks again, atomically.
 void require_new_output(const std::string& output, bool overwrite);
 
 }  // namespace sam::cli

@@ -24,7 +24,7 @@ std::string display_name(const std::string& path, bool output = false);
 
 // An output written to a temporary file beside its destination and renamed over it on
 // commit(), so that a failure never leaves a half-written file. "-" writes to stdout.
-// An existing destination is replaced only when overwrite is true (else IoError at open, and
+// An existing destination is replaced only when overwrite is true (else OutputExistsError at open, and
 // again at commit when another process created it meanwhile: of two writers racing for one
 // name without overwrite, exactly one succeeds). Two writers with overwrite end with one
 // complete file, the last renamed. The temporary file is removed on failure, on destruction
