@@ -50,6 +50,7 @@ if(SAM_FUZZ)
 endif()
 
 add_subdirectory(lib)
+add_subdirectory(docs/man)  # man pages and the tools' --help examples (docs/man/CMakeLists.txt)
 add_subdirectory(tools)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
   add_subdirectory(eval)  # benchmarks, not run by the tests

@@ -6,6 +6,9 @@ sam_add_test(NAME sam_annotate_cli_test SOURCES sam_annotate_test.cpp LIBS sam_i
 add_dependencies(sam_annotate_cli_test sam-annotate)
 sam_add_test(NAME sam_nav_cli_test SOURCES sam_nav_test.cpp LIBS sam_nav sam_io)
 add_dependencies(sam_nav_cli_test sam-nav)
+# sam-model info / recard (issue 13): LibTorch-free, so also in a -DSAM_WITH_TORCH=OFF build.
+sam_add_test(NAME sam_model_cli_test SOURCES sam_model_test.cpp LIBS sam_io nlohmann_json::nlohmann_json)
+add_dependencies(sam_model_cli_test sam-model)
 # Same input, same bytes (issue 16): sam-synth and sam-nav sim here, sam-read below.
 sam_add_test(NAME determinism_cli_test SOURCES determinism_test.cpp LIBS sam_io)
 add_dependencies(determinism_cli_test sam-synth sam-nav)

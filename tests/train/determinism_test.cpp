@@ -4,6 +4,7 @@
 // the run itself (seconds, the thread count). Tiny runs: a few steps on two small generated maps.
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -108,6 +109,55 @@ TEST_F(TrainDeterminism, GlnSameSeedSameBytes) {
     const auto cc = nav::Gln::parse(test::slurp(dir() / "gln_c.gln"), "gln_c.gln").card();
     EXPECT_EQ(ca.at("weights_fnv1a64"), cc.at("weights_fnv1a64"));
     EXPECT_EQ(run_free(ca), run_free(cc));
+}
+
+// The cards say what a model is for and where it came from (issue 13): --licence, --intended-use,
+// --limitations, --date, else SOURCE_DATE_EPOCH's day, else no date (never the clock: the same
+// run gives the same card); the training maps and their sources; a bad date fails before training.
+TEST_F(TrainDeterminism, CardsRecordProvenance) {
+    const std::string gln =
+        "gln --variant sls --seed 0 --worlds 1 --val-worlds 0 --routes 1 --epochs 1 --feature 8 --hidden 8 --blocks 1";
+    {
+        test::ScopedEnv epoch("SOURCE_DATE_EPOCH", std::nullopt);
+        train(gln + " --licence CC0-1.0 --intended-use 'a test' --limitations 'tiny' --date 2026-12-19", "p1.gln");
+        train(gln, "p2.gln");
+        const auto r = run_tool("sam-train-export", gln + " --date 2026-02-30 -o " + (dir() / "p3.gln").string(), {}, "det_train");
+        EXPECT_EQ(r.rc, 2) << r.err;
+        EXPECT_NE(r.err.find("--date"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(dir() / "p3.gln"));
+    }
+    {
+        test::ScopedEnv epoch("SOURCE_DATE_EPOCH", std::string("1766102400"));
+        train(gln, "p4.gln");
+    }
+    auto card = [&](const char* f) { return nav::Gln::parse(test::slurp(dir() / f), f).card(); };
+    const auto c1 = card("p1.gln"), c2 = card("p2.gln"), c4 = card("p4.gln");
+    EXPECT_EQ(c1["licence"], "CC0-1.0");
+    EXPECT_EQ(c1["intended_use"], "a test");
+    EXPECT_EQ(c1["limitations"], "tiny");
+    EXPECT_EQ(c1["date"], "2026-12-19");
+    EXPECT_EQ(c2["licence"], "unspecified");
+    EXPECT_NE(c2["intended_use"].get<std::string>().find("sam-nav"), std::string::npos);
+    EXPECT_FALSE(c2["limitations"].get<std::string>().empty());
+    EXPECT_TRUE(c2["date"].is_null());
+    EXPECT_EQ(c4["date"], "2025-12-19");
+    EXPECT_NE(c2["training_data"]["description"].get<std::string>().find("seeds 0-0"), std::string::npos)
+        << c2["training_data"].dump();
+    EXPECT_EQ(c2["training_data"]["worlds"], c1["training_data"]["worlds"]);
+
+    // A node model names its maps and where they came from.
+    test::ScopedEnv epoch("SOURCE_DATE_EPOCH", std::nullopt);
+    const std::string maps = (dir() / "maps").string();
+    train("node --type sketch --data " + maps +
+              " --val-maps sketch_000008 --pretrain-steps 1 --finetune-steps 1 --batch 4 --width 0.35 --threads 1",
+          "p5.pt");
+    const auto n = nn::read_model_file((dir() / "p5.pt").string()).card;
+    EXPECT_EQ(n["training_data"]["sources"], nlohmann::json::array({maps}));
+    EXPECT_EQ(n["training_data"]["maps"], nlohmann::json::array({"sketch_000007"}));
+    EXPECT_EQ(n["training_data"]["validation"], nlohmann::json::array({"sketch_000008"}));
+    EXPECT_EQ(n["licence"], "unspecified");
+    EXPECT_NE(n["intended_use"].get<std::string>().find("sketch"), std::string::npos);
+    EXPECT_TRUE(n["date"].is_null());
 }
 
 }  // namespace

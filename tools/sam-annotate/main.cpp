@@ -3,6 +3,7 @@
 
 #include "command.hpp"
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{"Ground-truth Scene Action Maps: import, export, validate and draw SAMs.\n"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
         c->setup(*sub);
         subs.emplace_back(sub, c.get());
     }
+    sam::cli::examples::add_footers(app);  // docs/man/sam-annotate.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         for (auto& [sub, cmd] : subs) {
             if (sub->parsed()) {

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 #include "sam/error.hpp"
 #include "sam/eval/report.hpp"
 #include "sam/io/file.hpp"
@@ -103,6 +104,7 @@ int main(int argc, char** argv) {
     app.add_option("--min-precision", opt.min_precision, "Gate, e.g. A=0.8,B=0.7: exit 3 when a total precision is lower");
     app.add_option("--min-recall", opt.min_recall, "Gate, e.g. A=0.9: exit 3 when a total recall is lower");
     app.add_option("--min-f1", opt.min_f1, "Gate on F1, e.g. C=0.5: exit 3 when a total F1 is lower");
+    sam::cli::examples::add_footers(app);  // docs/man/sam-eval.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-eval");
         return run(opt);

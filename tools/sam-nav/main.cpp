@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 #include "sam/error.hpp"
 
 #ifndef SAM_SOURCE_MODEL_DIR
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
     add("plan", "Route between two nodes of a SAM, as behaviours", sam::navtool::setup_plan);
     add("run", "The runtime: depth frames on stdin, commands and status as JSON lines on stdout", sam::navtool::setup_run);
     add("sim", "Episodes in the navigation simulator: SR and PC (-HL and -Nav)", sam::navtool::setup_sim);
+    sam::cli::examples::add_footers(app);  // docs/man/sam-nav.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         for (auto& [sub, body] : subs) {
             if (sub->parsed()) {

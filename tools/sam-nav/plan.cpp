@@ -87,11 +87,7 @@ Body setup_plan(CLI::App& app) {
     app.description(
         "Route between two nodes of a SAM, as behaviours: one line per edge, 'BEHAVIOUR<TAB>FROM<TAB>TO<TAB>EDGE'\n"
         "(JSON with --json). Every step is executable: the behaviour exists in the heading slot in which\n"
-        "the robot arrives. Exit 1 when there is no route or a node does not exist.\n\n"
-        "Examples:\n"
-        "  sam-nav plan map.graphml --from n3 --to n17\n"
-        "  sam-nav plan map.graphml --from n3 --via n9 --to n3 --weight hops --json\n"
-        "  sam-read --type sketch map.png | sam-nav plan - --from n0 --to n5");
+        "the robot arrives. Exit 1 when there is no route or a node does not exist.");
     app.add_option("sam", a->sam_path, "SAM GraphML ('-' = stdin)")->required();
     app.add_option("--from", a->from, "Start node id")->required();
     app.add_option("--to", a->to, "Goal node id")->required();

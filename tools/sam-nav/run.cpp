@@ -177,10 +177,7 @@ Body setup_run(CLI::App& app) {
         "docs/nav-protocol.md) and writes one JSON status line per frame to stdout (command, edge pose,\n"
         "confidence, changepoint fired, replans, arrival), flushed at once. Bad frames are reported on\n"
         "stderr and dropped; without frames for --timeout s the command is stop; it stops when\n"
-        "localisation confidence is lost. Exit 0 at the end of input, 1 when the SAM, goal or model is bad.\n\n"
-        "Examples:\n"
-        "  robot-depth | sam-nav run --sam floor3.graphml --from n0 --goal n12 | robot-behaviours\n"
-        "  sam-nav run --sam floor3.graphml --start-edge e40 --goal n12 --input frames.jsonl");
+        "localisation confidence is lost. Exit 0 at the end of input, 1 when the SAM, goal or model is bad.");
     app.add_option("--sam", a->sam_path, "SAM GraphML")->required();
     app.add_option("--goal", a->goal, "Goal node id")->required();
     app.add_option("--via", a->via, "Waypoint node ids before the goal (repeat)");

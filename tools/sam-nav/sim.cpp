@@ -188,11 +188,7 @@ Body setup_sim(CLI::App& app) {
         "Episodes in the navigation simulator on generated indoor worlds (seed after seed from --seed; the\n"
         "test split is 200000-200999): routes of --difficulty (easy 2-3 changepoints, medium 4-5, hard\n"
         "6-10, a circuit where the world has a loop), driven with a SAM and a localiser. Prints SR and PC,\n"
-        "-HL (controller failures forgiven, as an operator would correct them) and -Nav (every failure counts).\n\n"
-        "Examples:\n"
-        "  sam-nav sim --seed 200000 --episodes 20 --difficulty medium --localiser sls-aug\n"
-        "  sam-nav sim --sam floorplan --predicted out/pred --localiser sls --json\n"
-        "  sam-nav sim --localiser oracle --difficulty hard --pictures out/episodes -v");
+        "-HL (controller failures forgiven, as an operator would correct them) and -Nav (every failure counts).");
     app.add_option("--seed", a->seed, "First world seed")->capture_default_str();
     app.add_option("--episodes", a->episodes, "Episodes (routes)")->check(CLI::Range(1, 100000))->capture_default_str();
     app.add_option("--routes-per-world", a->routes_per_world, "Routes per world")->check(CLI::Range(1, 100))->capture_default_str();

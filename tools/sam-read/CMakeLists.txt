@@ -3,7 +3,7 @@ if(NOT SAM_WITH_TORCH)
   return()
 endif()
 add_executable(sam-read main.cpp edge_stage.cpp)
-target_link_libraries(sam-read PRIVATE sam_cli sam_nodes sam_edges sam_io sam_draw jemalloc)
+target_link_libraries(sam-read PRIVATE sam_tool_examples sam_cli sam_nodes sam_edges sam_io sam_draw jemalloc)
 target_precompile_headers(sam-read PRIVATE <torch/torch.h>)
 # The bundled models: the installed share directory, else the source tree's models/.
 include(GNUInstallDirs)

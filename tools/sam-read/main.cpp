@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
 #include "sam/graph/validate.hpp"
@@ -490,6 +491,7 @@ int main(int argc, char** argv) {
     batch->add_option("--report", o.report, "Also write a line per map: input, output, status, nodes, edges, seconds, error\n"
                                             "(CSV for a .csv name, else JSON lines; '-' = stdout)");
     batch->add_flag("--skip-existing", o.skip_existing, "Leave maps whose output exists (a finished map of an interrupted batch)");
+    sam::cli::examples::add_footers(app);  // docs/man/sam-read.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-read");
         return run(o);

@@ -1,3 +1,3 @@
 add_executable(sam-synth main.cpp)
-target_link_libraries(sam-synth PRIVATE sam_synth sam_cli)
+target_link_libraries(sam-synth PRIVATE sam_tool_examples sam_synth sam_cli)
 install(TARGETS sam-synth)

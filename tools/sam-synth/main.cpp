@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 #include "sam/synth/dataset.hpp"
 
 int main(int argc, char** argv) {
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
     app.add_flag("--masks", o.masks, "Also write the free-space mask of each map");
     app.add_flag("--georef", o.georef, "Satellite only: also write <stem>.tif (GeoTIFF, EPSG:32648) and <stem>.osm (OSM XML roads)");
     app.add_flag("--overwrite", o.overwrite, "Replace a complete dataset (a folder with manifest.csv)");
+    sam::cli::examples::add_footers(app);  // docs/man/sam-synth.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-synth");
         o.type = sam::synth::parse_map_type(type);

@@ -52,11 +52,13 @@ void EdgeCommand::setup(CLI::App& app) {
     app.add_option("--budget", m_budget_s, "Seconds per network (0 = no limit)")->capture_default_str();
     app.add_option("--threshold", m_threshold, "Assignment threshold stored in the card")->capture_default_str();
     app.add_option("--seed", m_train.seed, "Random seed")->capture_default_str();
+    m_provenance.setup(app);
     app.add_option("--threads", m_threads, "Forward passes run side by side in validation (speed, never the result: each operation runs on one thread)")->capture_default_str();
 }
 
 int EdgeCommand::run() {
     cli::require_new_output(m_output, m_overwrite);
+    m_provenance.resolve_date();  // a bad --date fails before training
     if (!m_val_names.empty() && !m_val.empty()) throw UsageError("give --val or --val-maps, not both");
     edges::Encoding enc;
     try {
@@ -207,6 +209,11 @@ int EdgeCommand::run() {
         cli::log(0, msg.str());
         for (const auto& s : per_scale) cli::log(0, "  single scale: " + s.dump());
     }
+    io::set_model_provenance(
+        card, m_provenance.make("Research: predicting the edges and behaviours of " + m_type +
+                                    " maps like its training data, as sam-read's edge stage (--type " + m_type + ")",
+                                map_training_data(m_type, m_data, m_exclude, names.get<std::vector<std::string>>(), m_val,
+                                                  vnames.get<std::vector<std::string>>())));
     nn::write_model_file(m_output, card, *model, m_overwrite);
     return cli::exit_ok;
 }

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sam/edges/train.hpp"
+#include "provenance.hpp"
 
 namespace sam::train_export {
 
@@ -33,6 +34,7 @@ private:
     int m_threads = 2;
     double m_threshold = 0.5;
     edges::EdgeTrainOptions m_train;
+    ProvenanceOptions m_provenance;
 };
 
 }  // namespace sam::train_export

@@ -16,10 +16,7 @@ void GlnCommand::setup(CLI::App& app) {
         "3 simulated cameras); every --stride-th frame becomes a sample (last --frames frames, the SAM crop\n"
         "around the true edge, its proximity label). Variants: sls (crops on the true edge), sls-aug (crops\n"
         "re-centred on a neighbouring edge and one edge's behaviour changed at random), gln-heu (GraphNav's\n"
-        "baseline: no proximity head).\n\n"
-        "Examples:\n"
-        "  sam-train-export gln --variant sls-aug --seed 0 --worlds 40 -o models/gln_sls_aug.gln\n"
-        "  sam-train-export gln --variant gln-heu --worlds 10 --epochs 5 -o /tmp/heu.gln");
+        "baseline: no proximity head).");
     app.add_option("--variant", m_variant, "sls, sls-aug or gln-heu")
         ->check(CLI::IsMember({"sls", "sls-aug", "gln-heu"}))
         ->capture_default_str();
@@ -47,6 +44,7 @@ void GlnCommand::setup(CLI::App& app) {
         ->capture_default_str();
     app.add_option("-o,--output", m_output, "Model file to write")->required();
     app.add_flag("--overwrite", m_overwrite, "Replace an existing output file");
+    m_provenance.setup(app);
 }
 
 namespace {
@@ -68,6 +66,7 @@ std::vector<nav::GlnSample> collect(std::uint64_t seed0, int worlds, const sim::
 
 int GlnCommand::run() {
     cli::require_new_output(m_output, m_overwrite);
+    m_provenance.resolve_date();  // a bad --date fails before training
     if (m_seed0 + static_cast<std::uint64_t>(m_worlds) > 100000)
         throw UsageError("training worlds must stay in the training split (seeds 0-99999)");
     if (m_val_worlds > 0 && (m_val_seed0 < 100000 || m_val_seed0 + static_cast<std::uint64_t>(m_val_worlds) > 101000))
@@ -110,6 +109,16 @@ int GlnCommand::run() {
             {"worlds", "seeds " + std::to_string(m_val_seed0) + "-" +
                            std::to_string(m_val_seed0 + static_cast<std::uint64_t>(m_val_worlds) - 1)},
             {"samples", val.size()}};
+    {
+        auto data = m_train.card_extra["training_data"];
+        data["description"] = "oracle trajectories through " + data["worlds"].get<std::string>() + ", " +
+                              std::to_string(m_collect.routes_per_difficulty) + " routes of each difficulty per world";
+        io::set_model_provenance(
+            m_train.card_extra,
+            m_provenance.make("Research: localising a robot on the edges of a SAM in sam-nav run and sim, from depth "
+                              "like the simulator's (3 cameras, 140 degrees, 0.3-3.5 m)",
+                              std::move(data)));
+    }
     const auto report = train::train_gln(train, val, m_train, m_output, m_overwrite, [](const std::string& line) {
         cli::log(0, line);
     });

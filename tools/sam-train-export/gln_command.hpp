@@ -10,6 +10,7 @@
 
 #include "sam/sim/collect.hpp"
 #include "sam/train/gln_trainer.hpp"
+#include "provenance.hpp"
 
 namespace sam::train_export {
 
@@ -28,6 +29,7 @@ private:
     bool m_overwrite = false;
     sim::CollectOptions m_collect;
     train::GlnTrainOptions m_train;
+    ProvenanceOptions m_provenance;
 };
 
 }  // namespace sam::train_export

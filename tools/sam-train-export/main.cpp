@@ -9,7 +9,9 @@
 
 #include "edge_command.hpp"
 #include "gln_command.hpp"
+#include "provenance.hpp"
 #include "sam/cli/runner.hpp"
+#include "sam/cli/tool_examples.hpp"
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
 #include "sam/nn/runtime.hpp"
@@ -55,6 +57,7 @@ struct NodeCommand {
     double scale = 0;  // 0 = the map type's default
     int patch = 41;
     int views = 1;
+    sam::train_export::ProvenanceOptions provenance;
 
     void setup(CLI::App& app) {
         app.add_option("--type", type, "Map type: sketch, floorplan or satellite")->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
@@ -85,11 +88,13 @@ struct NodeCommand {
         app.add_flag("!--no-tune", tune, "Keep the default threshold instead of tuning it on --val");
         app.add_option("--views", views, "Dihedral test-time views the model scores with (1, 2, 4 or 8; stored in the card)")
             ->check(CLI::IsMember({1, 2, 4, 8}))->capture_default_str();
+        provenance.setup(app);
     }
 
     int run() {
         using namespace sam;
         cli::require_new_output(output, overwrite);
+        provenance.resolve_date();  // a bad --date fails before training
         if (patch < 3 || patch % 2 == 0) throw UsageError("--patch must be odd and >= 3");
         if (!val_names.empty() && !val.empty()) throw UsageError("give --val or --val-maps, not both");
         std::vector<train::TrainingMap> maps = train::load_maps(data), vmaps;
@@ -123,6 +128,13 @@ struct NodeCommand {
         cli::log(0, "trained in " + std::to_string(model.card["training"]["seconds"].get<double>()) + " s");
         if (!vmaps.empty()) validate(model, vmaps, tune);
         model.card["tool"] = std::string("sam-train-export ") + cli::version();
+        std::vector<std::string> map_names, val_map_names;
+        for (const auto& m : maps) map_names.push_back(m.name);
+        for (const auto& m : vmaps) val_map_names.push_back(m.name);
+        io::set_model_provenance(
+            model.card, provenance.make("Research: scoring the changepoints of " + type +
+                                            " maps like its training data, as sam-read's node stage (--type " + type + ")",
+                                        train_export::map_training_data(type, data, exclude, map_names, val, val_map_names)));
         model.save(output, overwrite);
         return cli::exit_ok;
     }
@@ -208,6 +220,7 @@ int main(int argc, char** argv) {
     sam::train_export::GlnCommand gln;
     auto* gln_app = app.add_subcommand("gln", "Train the GLN of the SAM Localisation System on simulated trajectories");
     gln.setup(*gln_app);
+    sam::cli::examples::add_footers(app);  // docs/man/sam-train-export.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         if (gln_app->parsed()) {
             sam::cli::set_log_options(common, "sam-train-export gln");
