@@ -7,7 +7,4 @@ if(TARGET sam_sim)
   target_link_libraries(sam-nav PRIVATE sam_sim)
   target_compile_definitions(sam-nav PRIVATE SAM_NAV_WITH_SIM=1)
 endif()
-include(GNUInstallDirs)
-target_compile_definitions(sam-nav PRIVATE SAM_SOURCE_MODEL_DIR="${CMAKE_SOURCE_DIR}/models"
-                                           SAM_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sam/models")
 install(TARGETS sam-nav)

@@ -18,7 +18,8 @@ Body setup_sim(CLI::App& app);
 
 // A node by id, or an Error naming the file.
 NodeId node_by_id(const Sam& sam, const std::string& id, const std::string& file);
-// A bundled model file by name: $SAM_MODEL_DIR, the installed model folder, the source tree.
+// A bundled model file by name (io::find_model_file: $SAM_MODEL_DIR, the installed model folder
+// beside the running binary, the source tree from the build tree), logged at -v.
 std::string bundled_model(const std::string& file);
 
 }  // namespace sam::navtool

@@ -6,13 +6,7 @@
 #include "sam/cli/runner.hpp"
 #include "sam/cli/tool_examples.hpp"
 #include "sam/error.hpp"
-
-#ifndef SAM_SOURCE_MODEL_DIR
-#define SAM_SOURCE_MODEL_DIR ""
-#endif
-#ifndef SAM_INSTALL_MODEL_DIR
-#define SAM_INSTALL_MODEL_DIR ""
-#endif
+#include "sam/io/model_dir.hpp"
 
 namespace sam::navtool {
 
@@ -22,15 +16,14 @@ NodeId node_by_id(const Sam& sam, const std::string& id, const std::string& file
 }
 
 std::string bundled_model(const std::string& file) {
-    namespace fs = std::filesystem;
-    std::vector<std::string> dirs;
-    if (const char* env = std::getenv("SAM_MODEL_DIR")) dirs.emplace_back(env);
-    dirs.emplace_back(SAM_INSTALL_MODEL_DIR);
-    dirs.emplace_back(SAM_SOURCE_MODEL_DIR);
-    for (const auto& d : dirs)
-        if (!d.empty() && fs::exists(fs::path(d) / file)) return (fs::path(d) / file).string();
-    throw Error(std::string("no bundled model ") + file + " (looked in $SAM_MODEL_DIR, " + SAM_INSTALL_MODEL_DIR +
-                ", " + SAM_SOURCE_MODEL_DIR + "); give --model");
+    std::string path;
+    try {
+        path = io::find_model_file(file);
+    } catch (const IoError& e) {
+        throw IoError(std::string(e.what()) + "; give --model");
+    }
+    cli::log(1, "bundled model " + path);
+    return path;
 }
 
 }  // namespace sam::navtool

@@ -5,8 +5,4 @@ endif()
 add_executable(sam-read main.cpp edge_stage.cpp)
 target_link_libraries(sam-read PRIVATE sam_tool_examples sam_cli sam_nodes sam_edges sam_io sam_draw jemalloc)
 target_precompile_headers(sam-read PRIVATE <torch/torch.h>)
-# The bundled models: the installed share directory, else the source tree's models/.
-include(GNUInstallDirs)
-target_compile_definitions(sam-read PRIVATE SAM_SOURCE_MODEL_DIR="${CMAKE_SOURCE_DIR}/models"
-                                            SAM_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sam/models")
 install(TARGETS sam-read)

@@ -11,13 +11,7 @@
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
 #include "sam/io/graphml.hpp"
-
-#ifndef SAM_SOURCE_MODEL_DIR
-#define SAM_SOURCE_MODEL_DIR ""
-#endif
-#ifndef SAM_INSTALL_MODEL_DIR
-#define SAM_INSTALL_MODEL_DIR ""
-#endif
+#include "sam/io/model_dir.hpp"
 
 namespace sam::read {
 
@@ -43,16 +37,15 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
 }
 
 std::string default_model(const std::string& map_type, const std::string& network) {
-    namespace fs = std::filesystem;
     const std::string file = (map_type.empty() ? std::string("sketch") : map_type) + "_" + network + ".pt";
-    std::vector<std::string> dirs;
-    if (const char* env = std::getenv("SAM_MODEL_DIR")) dirs.emplace_back(env);
-    dirs.emplace_back(SAM_INSTALL_MODEL_DIR);
-    dirs.emplace_back(SAM_SOURCE_MODEL_DIR);
-    for (const auto& d : dirs)
-        if (!d.empty() && fs::exists(fs::path(d) / file)) return (fs::path(d) / file).string();
-    throw Error("no bundled " + network + " model " + file + " (looked in $SAM_MODEL_DIR, " + SAM_INSTALL_MODEL_DIR +
-                ", " + SAM_SOURCE_MODEL_DIR + "); give --" + network + "-model");
+    std::string path;
+    try {
+        path = io::find_model_file(file);
+    } catch (const IoError& e) {
+        throw IoError(std::string(e.what()) + "; give --" + network + "-model");
+    }
+    cli::log(1, "bundled " + network + " model " + path);
+    return path;
 }
 
 Sam read_nodes_from(const std::string& path) {

@@ -36,8 +36,9 @@ struct EdgeStageOptions {
 void add_edge_options(CLI::App& app, EdgeStageOptions& o);
 
 // The bundled model of a map type ("sketch" when empty) for a network ("node" or "edge"):
-// <type>_<network>.pt in $SAM_MODEL_DIR, the installed model folder, or the source tree's
-// models/. Throws sam::Error naming the places it looked.
+// <type>_<network>.pt, found by io::find_model_file ($SAM_MODEL_DIR, the installed model folder
+// beside the running binary, the source tree's models/ from the build tree), logged at -v.
+// Throws IoError naming the places it looked.
 std::string default_model(const std::string& map_type, const std::string& network);
 
 // The nodes of a GraphML file, without its edges. Throws IoError / FormatError.
