@@ -86,7 +86,14 @@ TEST_F(SamRead, ErrorsAndUsage) {
     std::ofstream(d + "/bad.pt") << "not a model";
     EXPECT_EQ(run("--model " + d + "/bad.pt " + d + "/map.png"), 1);
     EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/missing.png"), 1);
-    EXPECT_EQ(run("--stage nodes " + d + "/map.png -o " + d + "/default.graphml"), 0);  // the bundled sketch model
+    // No map type, no model: refused, never read with the sketch models by default.
+    EXPECT_EQ(run("--stage nodes " + d + "/map.png -o " + d + "/default.graphml"), 2);
+    {
+        std::ifstream e(dir / "err.txt");
+        const std::string msg((std::istreambuf_iterator<char>(e)), {});
+        EXPECT_NE(msg.find("give --type"), std::string::npos) << msg;
+    }
+    EXPECT_FALSE(fs::exists(dir / "default.graphml"));
     EXPECT_EQ(run("--model " + d + "/m.pt --edge-model " + d + "/missing.pt " + d + "/map.png"), 1);
     EXPECT_EQ(run("--stage nodes --model " + d + "/m.pt --scores " + d + "/s.jpg " + d + "/map.png -o " + d + "/x.graphml"), 2);
     EXPECT_FALSE(fs::exists(dir / "x.graphml"));
@@ -197,6 +204,64 @@ TEST_F(SamRead, OutputsAreCheckedBeforeTheRead) {
     EXPECT_NE(slurp(dir / "err.txt").find("does not exist"), std::string::npos) << slurp(dir / "err.txt");
     EXPECT_FALSE(fs::exists(dir / "x.graphml"));
     EXPECT_EQ(run("--model " + d + "/m.pt " + d + "/map.png -o " + d + "/same.png --draw " + d + "/same.png"), 2);
+}
+
+// --type is required unless a file the user gave says the map type (the --model card, the
+// --nodes-from graph); what was taken from there is said at the default log level.
+TEST_F(SamRead, TypeIsGivenOrTakenFromTheModelCard) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt " + d + "/map.png -o " + d + "/a.graphml"), 0) << slurp(dir / "err.txt");
+    EXPECT_NE(slurp(dir / "err.txt").find("sam-read: map type sketch, from the card of " + d + "/m.pt"), std::string::npos)
+        << slurp(dir / "err.txt");
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt " + d + "/map.png -q -o " + d + "/b.graphml"), 0);
+    EXPECT_EQ(slurp(dir / "err.txt"), "");
+    ASSERT_EQ(run("--stage nodes --type sketch --model " + d + "/m.pt " + d + "/map.png -o " + d + "/c.graphml"), 0);
+    EXPECT_EQ(slurp(dir / "err.txt").find("map type"), std::string::npos) << slurp(dir / "err.txt");
+    EXPECT_EQ(slurp(dir / "a.graphml"), slurp(dir / "c.graphml"));
+    // A batch: every map needs a type (--type, the manifest's column, or the --model card),
+    // and the card's is said once, not once a map.
+    fs::create_directories(dir / "out");
+    EXPECT_EQ(run("--stage nodes --out-dir " + d + "/out " + d + "/map.png"), 2);
+    EXPECT_NE(slurp(dir / "err.txt").find("map.png: no map type"), std::string::npos) << slurp(dir / "err.txt");
+    fs::copy_file(dir / "map.png", dir / "map2.png");
+    ASSERT_EQ(run("--stage nodes --model " + d + "/m.pt --out-dir " + d + "/out " + d + "/map.png " + d + "/map2.png"), 0);
+    const std::string err = slurp(dir / "err.txt");
+    EXPECT_NE(err.find("map type sketch, from the card"), std::string::npos) << err;
+    EXPECT_EQ(err.find("map type"), err.rfind("map type")) << err;
+}
+
+// A missing output folder, an existing --report or an --out-dir that is not a folder fail at
+// once (exit 1), before a model is looked at: at -v the node model is logged before it loads,
+// and that line never comes.
+TEST_F(SamRead, UnwritableOutputsFailBeforeTheModelsLoad) {
+    const auto d = dir.string();
+    ASSERT_EQ(run("-v --stage nodes --model " + d + "/m.pt " + d + "/map.png -o " + d + "/ok.graphml"), 0);
+    EXPECT_NE(slurp(dir / "err.txt").find("node model " + d + "/m.pt"), std::string::npos) << slurp(dir / "err.txt");
+    for (const std::string& args : {"--type sketch " + d + "/map.png -o " + d + "/no/such/folder/out.graphml",
+                                    "--type sketch " + d + "/map.png --draw " + d + "/no/such/folder/d.png",
+                                    "--type sketch --out-dir " + d + "/no/such/folder " + d + "/map.png"}) {
+        EXPECT_EQ(run("-v " + args), 1) << args;
+        const std::string err = slurp(dir / "err.txt");
+        EXPECT_NE(err.find("no/such/folder"), std::string::npos) << args << ": " << err;
+        EXPECT_EQ(err.find("node model"), std::string::npos) << args << ": " << err;
+    }
+    std::ofstream(dir / "taken.jsonl") << "mine";
+    fs::create_directories(dir / "out");
+    EXPECT_EQ(run("-v --type sketch --out-dir " + d + "/out --report " + d + "/taken.jsonl " + d + "/map.png"), 1);
+    const std::string err = slurp(dir / "err.txt");
+    EXPECT_NE(err.find("taken.jsonl: exists (use --overwrite to replace it)"), std::string::npos) << err;
+    EXPECT_EQ(err.find("node model"), std::string::npos) << err;
+    EXPECT_EQ(slurp(dir / "taken.jsonl"), "mine");
+}
+
+// --threads defaults to the machine's cores, and the help says so without a number.
+TEST_F(SamRead, ThreadsDefaultToTheCores) {
+    const std::string help = (dir / "help.txt").string();
+    ASSERT_EQ(run("--help > " + help), 0);
+    const std::string text = slurp(help);
+    const auto at = text.find("--threads");
+    ASSERT_NE(at, std::string::npos) << text;
+    EXPECT_NE(text.find("(default: number of cores)", at), std::string::npos) << text;
 }
 
 // SIGINT or SIGTERM during a read removes the outputs' temporary files; the process ends by the

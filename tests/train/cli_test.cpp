@@ -87,7 +87,8 @@ TEST_F(SamTrainExport, ErrorsAndUsage) {
     EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/missing -o " + d + "/x.pt"), 1);
     EXPECT_FALSE(fs::exists(dir / "x.pt"));
     EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps --views 3 -o " + d + "/x.pt"), 2);
-    EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps -o " + d + "/m.pt"), 2);  // exists, no --overwrite
+    EXPECT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps -o " + d + "/m.pt"), 1);  // exists, no --overwrite: as in every tool
+    EXPECT_NE(err().find("m.pt: exists (use --overwrite to replace it)"), std::string::npos) << err();
     EXPECT_EQ(sam::nodes::NodeModel::load(d + "/m.pt").params.threshold, 0.42);
     EXPECT_EQ(run("node --type sketch -o " + d + "/x.pt"), 2);  // no --data
     EXPECT_EQ(run("node --type boat --data " + d + "/maps -o " + d + "/x.pt"), 2);
@@ -96,4 +97,34 @@ TEST_F(SamTrainExport, ErrorsAndUsage) {
     EXPECT_EQ(run("--bogus"), 2);
     EXPECT_EQ(run("--help > /dev/null"), 0);
     EXPECT_EQ(run("tune --help > /dev/null"), 0);
+}
+
+// An existing output is exit 1 in every subcommand, said before any data or model is read (the
+// inputs named here do not exist); -q/-v go after the subcommand too; --threads defaults to the
+// machine's cores.
+TEST_F(SamTrainExport, CommonConventions) {
+    const auto d = dir.string();
+    std::ofstream(dir / "taken.pt") << "mine";
+    const std::string taken = " -o " + d + "/taken.pt";
+    for (const std::string& args : {"node --type sketch --data " + d + "/nothing" + taken, "edge --type sketch --data " + d + "/nothing" + taken,
+                                    "tune " + d + "/nothing.pt --val " + d + "/nothing" + taken, "gln --worlds 1" + taken,
+                                    "tune -q " + d + "/nothing.pt --val " + d + "/nothing" + taken}) {
+        EXPECT_EQ(run(args), 1) << args;
+        EXPECT_NE(err().find("taken.pt: exists (use --overwrite to replace it)"), std::string::npos) << args << ": " << err();
+        EXPECT_EQ(err().find("nothing"), std::string::npos) << args << ": " << err();
+    }
+    EXPECT_EQ(run("node --type sketch --data " + d + "/nothing -o " + d + "/no/such/folder/m.pt -v"), 1);
+    EXPECT_NE(err().find("does not exist"), std::string::npos) << err();
+    EXPECT_EQ(err().find("nothing"), std::string::npos) << err();
+    ASSERT_EQ(run("tune " + d + "/m.pt --val " + d + "/maps --no-tune -o " + d + "/q.pt -q"), 0) << err();
+    EXPECT_EQ(err(), "");
+    for (const char* sub : {"node", "edge", "tune", "gln"}) {
+        ASSERT_EQ(run(std::string(sub) + " --help > " + d + "/help.txt"), 0) << sub;
+        std::ifstream in(dir / "help.txt");
+        std::stringstream help;
+        help << in.rdbuf();
+        const auto at = help.str().find("--threads");
+        ASSERT_NE(at, std::string::npos) << sub;
+        EXPECT_NE(help.str().find("(default: number of cores)", at), std::string::npos) << sub << ": " << help.str();
+    }
 }

@@ -17,6 +17,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "sam/cli/runner.hpp"
@@ -52,7 +54,7 @@ struct ReadOptions {
     std::string scores;  // node score heat map (.png)
     bool overwrite = false;
     bool per_patch = false;
-    int threads = 2;
+    int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
     double scale = 1.0;  // the map is resampled by this before it is read; outputs in its own pixels
     // Batch mode (several maps in one process, docs/tools.md "sam-read: many maps"):
     std::vector<std::string> inputs;  // the positional maps
@@ -60,6 +62,7 @@ struct ReadOptions {
     std::string manifest;             // CSV of image[,destinations][,output][,type]
     std::string report;               // a line per map (.csv, else JSON lines)
     bool skip_existing = false;
+    bool announce_type = true;  // log a map type taken from the node model's card (a batch says it once)
     sam::nodes::NodeOptions nodes;
     sam::read::EdgeStageOptions edges;
     // nodes.refine stays at 2, the shift-and-stitch passes per axis that sam-train-export tunes
@@ -88,6 +91,7 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
                          sam::read::ModelCache& models) {
     using namespace sam;
     const std::string model_path = o.node_model.empty() ? read::default_model(o.type, "node") : o.node_model;
+    cli::log(1, "node model " + model_path);
     nodes::NodeModel& model = models.node(model_path);
     nodes::NodeOptions no = o.nodes;
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
@@ -136,6 +140,10 @@ struct ReadCounts {
 int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* counts = nullptr) {
     using namespace sam;
     if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
+    // No silent default: the map type picks the bundled models and the post-processing, so it
+    // comes from --type or from a file the user gave (the --model card, the --nodes-from graph).
+    if (o.type.empty() && o.node_model.empty() && o.edges.nodes_from.empty())
+        throw UsageError("give --type sketch, floorplan or satellite (it picks the bundled models), or a --model");
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
     if (o.input == "-" && o.edges.nodes_from == "-") throw UsageError("the map and --nodes-from cannot both be stdin");
     if (!o.edges.nodes_from.empty() && o.stage == "nodes") throw UsageError("--nodes-from replaces the nodes stage: use --stage edges");
@@ -182,11 +190,22 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
     std::string map_type = o.type;
     if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
-        if (map_type.empty()) map_type = sam.props().map_type;
+        if (map_type.empty()) {
+            map_type = sam.props().map_type;
+            if (map_type.empty() && o.stage == "edges" && o.edges.model.empty())
+                throw UsageError(io::display_name(o.edges.nodes_from) +
+                                 " records no map type: give --type (it picks the bundled edge model) or --edge-model");
+            if (!map_type.empty())
+                cli::log(0, "map type " + map_type + ", as " + io::display_name(o.edges.nodes_from) + " records (--type sets it)");
+        }
         io::scale_positions(sam, o.scale, image.size());
     } else {
         sam = run_nodes_stage(image, o, params, scores_png, models);
-        if (map_type.empty()) map_type = sam.props().map_type;
+        if (map_type.empty()) {
+            map_type = sam.props().map_type;
+            if (o.announce_type)
+                cli::log(0, "map type " + map_type + ", from the card of " + io::display_name(o.node_model) + " (--type sets it)");
+        }
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
     if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params, models);
@@ -290,6 +309,7 @@ int run_batch(const ReadOptions& o) {
         throw UsageError("in a batch --draw takes the picture format, png or svg (each map's picture goes beside its SAM)");
     if (o.skip_existing && o.overwrite) throw UsageError("--skip-existing and --overwrite contradict each other");
     if (!o.out_dir.empty() && !fs::is_directory(o.out_dir)) throw IoError(o.out_dir + ": --out-dir is not a folder");
+    if (!o.out_dir.empty() && ::access(o.out_dir.c_str(), W_OK | X_OK) != 0) throw IoError(o.out_dir + ": --out-dir is not writable");
     std::vector<BatchItem> items;
     for (const auto& in : o.inputs) {
         if (in == "-") throw UsageError("a batch cannot read a map from stdin");
@@ -298,6 +318,10 @@ int run_batch(const ReadOptions& o) {
     if (!o.manifest.empty())
         for (auto& item : read_batch_manifest(o.manifest)) items.push_back(std::move(item));
     if (items.empty()) throw UsageError("no maps to read");
+    if (o.type.empty() && o.node_model.empty())
+        for (const auto& item : items)
+            if (item.type.empty())
+                throw UsageError(item.image + ": no map type: give --type sketch, floorplan or satellite, a manifest type column, or a --model");
     std::map<std::string, std::string> writer;  // output -> the map writing it
     for (auto& item : items) {
         if (item.output.empty()) {
@@ -330,6 +354,11 @@ int run_batch(const ReadOptions& o) {
     // turn): the bytes of each map are its own either way, and the report keeps the maps' order.
     nn::set_threads(o.threads);
     read::ModelCache models;
+    // Maps without a type take the --model card's: said once here, not once a map.
+    const bool card_type = o.type.empty() && std::any_of(items.begin(), items.end(), [](const BatchItem& i) { return i.type.empty(); });
+    if (card_type)
+        cli::log(0, "map type " + models.node(o.node_model).params.map_type + ", from the card of " + io::display_name(o.node_model) +
+                        " (--type sets it)");
     const bool progress = cli::stderr_is_tty() && cli::log_enabled(0) && !cli::log_enabled(1);
     const auto start = std::chrono::steady_clock::now();
     struct Outcome {
@@ -380,6 +409,7 @@ int run_batch(const ReadOptions& o) {
         m.output = item.output;
         m.destinations = item.destinations;
         if (!item.type.empty()) m.type = item.type;
+        m.announce_type = false;
         m.draw.clear();
         if (!o.draw.empty()) {
             fs::path pic = item.output;
@@ -455,7 +485,9 @@ int main(int argc, char** argv) {
     app.add_option("input", o.inputs, "Map image file, or - for stdin (several with --out-dir: a batch)");
     app.add_option("-o,--output", o.output, "GraphML output, - for stdout")->capture_default_str();
     app.add_option("--stage", o.stage, "Last stage to run: nodes or edges")->capture_default_str();
-    app.add_option("--type", o.type, "Map type (sketch, floorplan, satellite): picks the bundled edge model")
+    app.add_option("--type", o.type,
+                   "Map type (sketch, floorplan, satellite): picks the bundled node and edge models and the post-processing.\n"
+                   "Required unless the --model card or the --nodes-from graph gives it (then logged)")
         ->check(CLI::IsMember({"sketch", "floorplan", "satellite"}));
     sam::read::add_edge_options(app, o.edges);
     app.add_option("--model,--node-model", o.node_model,
@@ -475,7 +507,7 @@ int main(int argc, char** argv) {
     app.add_option("--views", o.nodes.views, "Dense scoring: dihedral test-time views 1, 2, 4 or 8 (default: the model's)")
         ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
-    app.add_option("--threads", o.threads, "Forward passes run side by side (speed and memory, never the result: each runs on one thread)")->capture_default_str()->check(CLI::Range(1, 1024));
+    sam::cli::add_threads_option(app, o.threads, "Forward passes run side by side (speed and memory, never the result: each runs on one thread)");
     app.add_option("--scale", o.scale,
                    "Resample the map by this factor before reading it (a map drawn finer or coarser than the models' maps);\n"
                    "the SAM stays in the map's own pixels")

@@ -53,7 +53,7 @@ void EdgeCommand::setup(CLI::App& app) {
     app.add_option("--threshold", m_threshold, "Assignment threshold stored in the card")->capture_default_str();
     app.add_option("--seed", m_train.seed, "Random seed")->capture_default_str();
     m_provenance.setup(app);
-    app.add_option("--threads", m_threads, "Forward passes run side by side in validation (speed, never the result: each operation runs on one thread)")->capture_default_str();
+    cli::add_threads_option(app, m_threads, "Forward passes run side by side in validation (speed, never the result: each operation runs on one thread)");
 }
 
 int EdgeCommand::run() {

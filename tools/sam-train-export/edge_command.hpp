@@ -31,7 +31,7 @@ private:
     double m_width = 0.35;
     double m_budget_s = 600;
     std::vector<double> m_spurious;  // MIN,MAX px; empty = the defaults
-    int m_threads = 2;
+    int m_threads = 1;  // cli::add_threads_option sets the default
     double m_threshold = 0.5;
     edges::EdgeTrainOptions m_train;
     ProvenanceOptions m_provenance;

@@ -38,7 +38,7 @@ void GlnCommand::setup(CLI::App& app) {
     app.add_option("--batch", m_train.batch, "Samples per batch")->check(CLI::Range(1, 4096))->capture_default_str();
     app.add_option("--lr", m_train.lr, "Learning rate (Adam, cosine decay)")->check(CLI::PositiveNumber)->capture_default_str();
     app.add_option("--train-seed", m_train.seed, "Seed of initialisation and shuffling")->capture_default_str();
-    app.add_option("--threads", m_train.threads, "Threads (the GLN trainer runs each operation on one thread: the weights never depend on it)")->check(CLI::Range(1, 256))->capture_default_str();
+    cli::add_threads_option(app, m_train.threads, "Threads (the GLN trainer runs each operation on one thread: the weights never depend on it)");
     app.add_option("--time-limit", m_train.time_limit_s, "Stop after the epoch that passes this many seconds (0 = none)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();

@@ -81,7 +81,7 @@ struct NodeCommand {
                        "Fraction of negatives drawn on the annotated routes (edges), away from changepoints")
             ->check(CLI::Range(0.0, 0.7))->capture_default_str();
         app.add_option("--seed", train.seed, "Random seed")->capture_default_str();
-        app.add_option("--threads", train.threads, "Forward passes run side by side in validation (speed, never the result: each operation runs on one thread)")->capture_default_str();
+        sam::cli::add_threads_option(app, train.threads, "Forward passes run side by side in validation (speed, never the result: each operation runs on one thread)");
         app.add_option("--checkpoint", train.checkpoint, "Checkpoint file, written every --checkpoint-every steps");
         app.add_option("--checkpoint-every", train.checkpoint_every, "Steps between checkpoints")->capture_default_str();
         app.add_flag("--resume", train.resume, "Continue from --checkpoint when it exists");
@@ -149,7 +149,7 @@ struct TuneCommand {
     std::string output;
     bool overwrite = false;
     int views = 0;
-    int threads = 2;
+    int threads = 1;  // cli::add_threads_option sets the default
     bool tune = true;
     double threshold = -1, cluster_radius = -1;
     std::string chosen_by;
@@ -167,7 +167,7 @@ struct TuneCommand {
         app.add_flag("--overwrite", overwrite, "Replace an existing output file");
         app.add_option("--views", views, "Dihedral test-time views (1, 2, 4 or 8; default: the model's)")
             ->check(CLI::IsMember({1, 2, 4, 8}));
-        app.add_option("--threads", threads, "Forward passes run side by side (speed, never the result: each operation runs on one thread)")->capture_default_str();
+        sam::cli::add_threads_option(app, threads, "Forward passes run side by side (speed, never the result: each operation runs on one thread)");
         app.add_flag("!--no-tune", tune, "Only validate at the model's threshold and radius (recorded in the card)");
     }
 
