@@ -89,6 +89,13 @@ TEST_F(TrainDeterminism, EdgeModelSameSeedSameWeights) {
         "edge",
         "edge --type sketch --data " + (dir() / "maps").string() +
             " --val-maps sketch_000008 --windows 200 --supcon-steps 3 --steps 3 --batch 4 --width 0.35 --seed 3");
+    // The edge card names its data too (issue 13).
+    const auto card = nn::read_model_file((dir() / "edge_a.pt").string()).card;
+    EXPECT_EQ(card["training_data"]["sources"], nlohmann::json::array({(dir() / "maps").string()}));
+    EXPECT_EQ(card["training_data"]["maps"], nlohmann::json::array({"sketch_000007"}));
+    EXPECT_EQ(card["training_data"]["validation"], nlohmann::json::array({"sketch_000008"}));
+    EXPECT_EQ(card["licence"], "unspecified");
+    EXPECT_NE(card["intended_use"].get<std::string>().find("edge stage"), std::string::npos);
 }
 
 // The GLN (sam-nav's localiser): its card holds no wall-clock time, so the same run gives the
