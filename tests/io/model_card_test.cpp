@@ -129,7 +129,7 @@ TEST(ModelCard, BundledModelsAreCarded) {
         EXPECT_NO_THROW(io::model_card_date(env.card["date"].get<std::string>())) << name;
         EXPECT_TRUE(env.card.contains("training_data") && env.card["training_data"].contains("description")) << name;
     }
-    EXPECT_EQ(seen, 9);
+    EXPECT_GE(seen, 9);  // the nine of models/README.md at least: never a vacuous pass
 }
 
 }  // namespace
