@@ -52,6 +52,7 @@ endif()
 add_subdirectory(lib)
 add_subdirectory(docs/man)  # man pages and the tools' --help examples (docs/man/CMakeLists.txt)
 add_subdirectory(tools)
+include(SamInstall)  # install rules, the CMake package, sam.pc, the Debian package (after lib/ and tools/)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
   add_subdirectory(eval)  # benchmarks, not run by the tests
 endif()

@@ -1,6 +1,8 @@
 # One library target per stage: sam_<stage>. A stage's folder is optional so that
 # stages can land one at a time; the order is the dependency order.
-set(SAM_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The public headers, for the targets built here; the installed targets get include/ instead
+# (cmake/SamInstall.cmake), so the exported package names no path of this tree.
+set(SAM_INCLUDE_DIR $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # nav (planner, localisation inference, runtime) and sim (the navigation simulator) need no
 # LibTorch: the GLN runs from exported weights, so sam-nav starts fast and stays small.
 set(SAM_STAGES graph io cli eval draw synth osm edit nav sim)
