@@ -1,5 +1,5 @@
 #!/bin/sh
-# Trains the six bundled default models (models/<type>_{node,edge}.pt) from scratch, with the
+# Trains the bundled default networks (models/<type>_{node,edge}.pt, satellite_road.pt) from scratch, with the
 # split that eval/Makefile's Table I validates on, and writes them into OUT (default
 # out/models; copy them into models/ to ship them). Run from the repository root after building.
 #   sh eval/train_default_models.sh [OUT]
@@ -108,4 +108,18 @@ wait
 edge floorplan floorplan_edge.pt --supcon-steps 150 --budget 1200 $FLOORPLAN_NOISE --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" &
 edge satellite satellite_edge.pt --supcon-steps 150 --budget 600 --data "$REF/satmap" --data "$WORK/satellite-train" --val-maps TuasSouth3 &
 wait
+# The satellite road model (satellite_road.pt: sam-read --type satellite reads the whole map
+# through it): reference TuasSouth1, 2 + the 73 aerial training pairs of eval/aerial_data.sh
+# (resampled to the reference's 2.4 m/px), 2000 steps of 8 crops; pixel figures on the 10 held-back
+# aerial pairs; threshold 0.3 chosen by whole-read (C) F1 on TuasSouth1, 2 and the held-back aerial
+# pairs, and from-mask's road width 8 px (not estimated from the mask) the same way (eval/README.md;
+# TuasSouth3 not looked at). Reproducible to the byte (one thread).
+if [ -d "${AERIAL:-../shared/data/aerial-roads}/cil2016" ]; then
+    sh eval/aerial_data.sh "$WORK/aerial" 2> "$OUT/aerial_data.log"
+    "$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --data "$REF/satmap" --exclude TuasSouth3 \
+        --data "$WORK/aerial/train.csv" --val "$WORK/aerial/val.csv" -o "$OUT/satellite_road.pt" --overwrite \
+        2> "$OUT/satellite_road.pt.log"
+else
+    echo "train_default_models: no aerial road data: satellite_road.pt not trained" >&2
+fi
 grep -h "validation\|trained in" "$OUT"/*.log >&2

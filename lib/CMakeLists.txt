@@ -7,7 +7,7 @@ set(SAM_INCLUDE_DIR $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # LibTorch: the GLN runs from exported weights, so sam-nav starts fast and stays small.
 set(SAM_STAGES graph io cli eval draw synth osm edit nav sim)
 if(SAM_WITH_TORCH)
-  list(APPEND SAM_STAGES nn nodes edges train)
+  list(APPEND SAM_STAGES nn nodes edges train roads)
 endif()
 foreach(stage IN LISTS SAM_STAGES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/CMakeLists.txt)

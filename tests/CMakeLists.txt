@@ -11,7 +11,7 @@ function(sam_add_test)
 endfunction()
 
 # The stages that need LibTorch have no library, and so no tests, with -DSAM_WITH_TORCH=OFF.
-set(SAM_TORCH_TEST_DIRS nn nodes edges train)
+set(SAM_TORCH_TEST_DIRS nn nodes edges train roads)
 file(GLOB SAM_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS SAM_TEST_DIRS)
   get_filename_component(stage ${dir} NAME)

@@ -32,6 +32,7 @@
 #include "sam/io/image.hpp"
 #include "sam/io/map_list.hpp"
 #include "sam/nn/runtime.hpp"
+#include "sam/roads/road_model.hpp"
 #include "sam/nodes/predict.hpp"
 #include <opencv2/imgproc.hpp>
 
@@ -52,6 +53,9 @@ struct ReadOptions {
     std::string destinations;
     std::string draw;    // overlay picture (.png or .svg), written after the GraphML
     std::string scores;  // node score heat map (.png)
+    std::string road_model;     // phi_road: the whole read through a road mask (satellite)
+    double road_threshold = -1;  // < 0 = the road model's
+    std::string road_mask;      // also write the road mask read (.png)
     bool overwrite = false;
     bool per_patch = false;
     int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
@@ -132,17 +136,73 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
     return sam;
 }
 
+// The whole read through phi_road: road probability -> mask -> the reference's SAM rules
+// (sam::osm::sam_from_mask), spanning the user's destinations when given.
+sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& mask_png) {
+    using namespace sam;
+    static std::mutex lock;
+    static std::map<std::string, std::unique_ptr<roads::RoadModel>> cache;
+    roads::RoadModel* model = nullptr;
+    {
+        std::lock_guard<std::mutex> g(lock);
+        auto& slot = cache[o.road_model];
+        if (!slot) slot = std::make_unique<roads::RoadModel>(roads::RoadModel::load(o.road_model));
+        model = slot.get();
+    }
+    cli::log(1, "road model " + o.road_model);
+    roads::RoadReadOptions ro;
+    ro.threshold = o.road_threshold;
+    if (!o.destinations.empty()) ro.destinations = io::read_destinations(o.destinations);
+    for (auto& d : ro.destinations) d = to_scaled(d, o.scale);
+    roads::RoadReadResult r;
+    try {
+        r = roads::read_with_roads(image, *model, ro);
+    } catch (const UsageError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(io::display_name(o.input) + ": " + e.what());
+    }
+    if (!o.road_mask.empty()) mask_png = io::encode_image(r.mask, o.road_mask);
+    cli::log(1, std::to_string(r.stats.junctions) + " junctions, road width " + std::to_string(r.stats.road_width_px) +
+                    " px; destinations: " + std::to_string(r.stats.destinations_at_ends) + " at road ends, " +
+                    std::to_string(r.stats.destinations_on_roads) + " on roads, " +
+                    std::to_string(r.stats.destinations_unsnapped) + " too far from a road");
+    if (r.stats.destinations_unsnapped > 0)
+        cli::log(0, "warning: " + std::to_string(r.stats.destinations_unsnapped) +
+                        " destinations lie far from every road read and are left out");
+    params["road_model"] = {{"file", std::filesystem::path(o.road_model).filename().string()},
+                            {"seed", model->card.contains("training") ? model->card["training"].value("seed", 0) : 0}};
+    params["road_threshold"] = o.road_threshold >= 0 ? o.road_threshold : model->params.threshold;
+    params["road_width_px"] = r.stats.road_width_px;
+    r.sam.props().provenance.model = std::filesystem::path(o.road_model).filename().string();
+    return std::move(r.sam);
+}
+
 struct ReadCounts {
     std::size_t nodes = 0, edges = 0;
 };
 
 // One map: o.input into o.output (and o.draw, o.scores).
-int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* counts = nullptr) {
+int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts* counts = nullptr) {
     using namespace sam;
+    ReadOptions o = given;
     if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
+    // Satellite maps: the whole read goes through the bundled road model (road mask -> the
+    // reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on TuasSouth3 against .23
+    // through the node and edge networks), unless a node-stage option asks for the networks.
+    if (o.road_model == "none") {
+        o.road_model.clear();
+    } else if (o.road_model.empty() && o.type == "satellite" && o.stage == "edges" && o.edges.nodes_from.empty() &&
+               o.node_model.empty() && o.scores.empty() && o.edges.model.empty()) {
+        try {
+            o.road_model = read::default_model("satellite", "road");
+        } catch (const IoError& e) {
+            throw IoError(std::string(e.what()) + " (or --road-model none: the node and edge networks)");
+        }
+    }
     // No silent default: the map type picks the bundled models and the post-processing, so it
     // comes from --type or from a file the user gave (the --model card, the --nodes-from graph).
-    if (o.type.empty() && o.node_model.empty() && o.edges.nodes_from.empty())
+    if (o.type.empty() && o.node_model.empty() && o.edges.nodes_from.empty() && o.road_model.empty())
         throw UsageError("give --type sketch, floorplan or satellite (it picks the bundled models), or a --model");
     if (o.input == "-" && o.destinations == "-") throw UsageError("the map and --destinations cannot both be stdin");
     if (o.input == "-" && o.edges.nodes_from == "-") throw UsageError("the map and --nodes-from cannot both be stdin");
@@ -150,6 +210,18 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
     if ((o.draw == "-" || o.scores == "-") && o.output == "-")
         throw UsageError("the GraphML and a --draw/--scores picture cannot both go to stdout");
     if (o.draw == "-" && o.scores == "-") throw UsageError("--draw and --scores cannot both go to stdout");
+    if (!o.road_model.empty()) {
+        if (!o.edges.nodes_from.empty() || o.stage == "nodes" || !o.scores.empty() || !o.node_model.empty() ||
+            !o.edges.model.empty())
+            throw UsageError("--road-model reads the whole map through a road mask: not with --nodes-from, --stage nodes, "
+                             "--scores, --model or --edge-model");
+        if (!o.type.empty() && o.type != "satellite") throw UsageError("--road-model reads satellite maps: --type satellite");
+        if (o.road_mask == "-" && o.output == "-") throw UsageError("the GraphML and --road-mask cannot both go to stdout");
+        if (!o.road_mask.empty() && o.road_mask != "-" && std::filesystem::path(o.road_mask).extension() != ".png")
+            throw UsageError("--road-mask writes PNG: give a .png file name");
+    } else if (!o.road_mask.empty()) {
+        throw UsageError("--road-mask needs --road-model");
+    }
     if (!o.scores.empty() && !o.edges.nodes_from.empty()) throw UsageError("--scores needs the nodes stage: not with --nodes-from");
     if (!o.scores.empty() && o.scores != "-" && std::filesystem::path(o.scores).extension() != ".png")
         throw UsageError("--scores writes PNG: give a .png file name");
@@ -161,8 +233,9 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
         std::error_code ec;
         return a == b || std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
     };
-    if (same(o.output, o.draw) || same(o.output, o.scores) || same(o.draw, o.scores))
-        throw UsageError("-o, --draw and --scores must name different files");
+    if (same(o.output, o.draw) || same(o.output, o.scores) || same(o.draw, o.scores) || same(o.output, o.road_mask) ||
+        same(o.draw, o.road_mask))
+        throw UsageError("-o, --draw, --scores and --road-mask must name different files");
     // Every output is opened before the slow stages: a folder that does not exist or a file that
     // exists without --overwrite fails now, not after a whole read. Each is written to its
     // temporary file and renamed into place only when the whole read has succeeded, so that a
@@ -171,6 +244,8 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
     std::optional<io::OutputFile> draw_out, scores_out;
     if (!o.draw.empty()) draw_out.emplace(o.draw, o.overwrite || o.draw == "-");
     if (!o.scores.empty()) scores_out.emplace(o.scores, o.overwrite || o.scores == "-");
+    std::optional<io::OutputFile> mask_out;
+    if (!o.road_mask.empty()) mask_out.emplace(o.road_mask, o.overwrite || o.road_mask == "-");
     const cv::Mat original = io::read_image(o.input);
     // The networks look at patches of 32 px and more: a smaller map has nothing to read.
     if (original.cols < 32 || original.rows < 32)
@@ -188,7 +263,11 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
     std::string scores_png;
     Sam sam;
     std::string map_type = o.type;
-    if (!o.edges.nodes_from.empty()) {
+    std::string mask_png;
+    if (!o.road_model.empty()) {
+        sam = run_road_read(image, o, params, mask_png);
+        map_type = "satellite";
+    } else if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
         if (map_type.empty()) {
             map_type = sam.props().map_type;
@@ -208,7 +287,7 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
         }
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
-    if (o.stage == "edges") read::run_edge_stage(image, sam, o.edges, map_type, params, models);
+    if (o.stage == "edges" && o.road_model.empty()) read::run_edge_stage(image, sam, o.edges, map_type, params, models);
     if (o.scale != 1.0) {
         // Back to the input's pixels: the SAM belongs to the map the user gave.
         move_nodes(sam, [&](cv::Point2d p) { return from_scaled(p, o.scale); });
@@ -236,6 +315,7 @@ int read_map(const ReadOptions& o, sam::read::ModelCache& models, ReadCounts* co
     put(graphml_out, graphml);
     if (draw_out) put(*draw_out, picture);
     if (scores_out) put(*scores_out, scores_png);
+    if (mask_out) put(*mask_out, mask_png);
     if (counts) *counts = {sam.num_nodes(), sam.num_edges()};
     return cli::exit_ok;
 }
@@ -303,6 +383,7 @@ int run_batch(const ReadOptions& o) {
     namespace fs = std::filesystem;
     if (!o.output.empty() && o.output != "-") throw UsageError("-o names one output: with several maps or --manifest use --out-dir");
     if (!o.scores.empty()) throw UsageError("--scores is for one map: not in a batch");
+    if (!o.road_mask.empty()) throw UsageError("--road-mask is for one map: not in a batch");
     if (!o.destinations.empty()) throw UsageError("--destinations is for one map: in a batch give each map's in the --manifest");
     if (!o.edges.nodes_from.empty()) throw UsageError("--nodes-from is for one map: not in a batch");
     if (!o.draw.empty() && o.draw != "png" && o.draw != "svg")
@@ -514,6 +595,13 @@ int main(int argc, char** argv) {
         ->capture_default_str()
         ->check(finite_range(0, 16, true));
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
+    app.add_option("--road-model", o.road_model,
+                   "Satellite maps: read the whole map through this road model (sam-train-export road): road mask -> "
+                   "the reference's SAM rules, spanning --destinations; replaces the node and edge networks "
+                   "(default with --type satellite: the bundled satellite_road.pt; 'none': the networks)");
+    app.add_option("--road-threshold", o.road_threshold, "Road probability threshold (default: the road model's)")
+        ->check(finite_range(0, 1));
+    app.add_option("--road-mask", o.road_mask, "Also write the road mask read with --road-model (.png, - = stdout)");
     app.add_option("--draw", o.draw, "Also draw the SAM over the map into this picture (.png or .svg, - = stdout)");
     app.add_flag("--overwrite", o.overwrite, "Replace existing output files");
     auto* batch = app.add_option_group("Batch", "Many maps in one process (the models load once)");

@@ -9,6 +9,7 @@
 
 #include "edge_command.hpp"
 #include "gln_command.hpp"
+#include "road_command.hpp"
 #include "provenance.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/cli/tool_examples.hpp"
@@ -220,11 +221,18 @@ int main(int argc, char** argv) {
     sam::train_export::GlnCommand gln;
     auto* gln_app = app.add_subcommand("gln", "Train the GLN of the SAM Localisation System on simulated trajectories");
     gln.setup(*gln_app);
+    sam::train_export::RoadCommand road;
+    auto* road_app = app.add_subcommand("road", "Train phi_road (per-pixel road probability of satellite maps)");
+    road.setup(*road_app);
     sam::cli::examples::add_footers(app);  // docs/man/sam-train-export.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {
         if (gln_app->parsed()) {
             sam::cli::set_log_options(common, "sam-train-export gln");
             return gln.run();
+        }
+        if (road_app->parsed()) {
+            sam::cli::set_log_options(common, "sam-train-export road");
+            return road.run();
         }
         if (tune_app->parsed()) {
             sam::cli::set_log_options(common, "sam-train-export tune");

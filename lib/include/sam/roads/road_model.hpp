@@ -1,0 +1,92 @@
+// phi_road: a small fully-convolutional encoder-decoder (U-Net shape) that scores every pixel
+// of a satellite map as road or not, and the whole read built on it: road probability ->
+// binary mask -> sam::osm::sam_from_mask (the reference's own SAM rules, destinations given).
+// Model file type "road" (sam/nn/model_file.hpp). docs/roads.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <torch/torch.h>
+
+#include "sam/graph/sam.hpp"
+#include "sam/nn/mobilenet.hpp"
+#include "sam/osm/from_mask.hpp"
+
+namespace sam::roads {
+
+struct RoadNetOptions {
+    std::vector<int> channels{16, 32, 64, 64};  // encoder levels; each after the first halves the size
+    nlohmann::json to_json() const;
+    // Throws std::invalid_argument on a malformed architecture.
+    static RoadNetOptions from_json(const nlohmann::json& j);
+    // Input sizes must be multiples of this (2 ^ (levels - 1)).
+    int multiple() const { return 1 << (channels.size() - 1); }
+};
+
+class RoadNetImpl : public torch::nn::Module {
+public:
+    explicit RoadNetImpl(const RoadNetOptions& options = {});
+    // (N, 3, H, W), H and W multiples of options().multiple() -> road logits (N, 1, H, W).
+    torch::Tensor forward(const torch::Tensor& x);
+    const RoadNetOptions& options() const { return m_options; }
+
+private:
+    RoadNetOptions m_options;
+    std::vector<torch::nn::Sequential> m_enc, m_dec;
+    torch::nn::Conv2d m_head{nullptr};
+};
+TORCH_MODULE(RoadNet);
+
+// Inference parameters stored with a road model.
+struct RoadModelParams {
+    double input_scale = 1.0;    // the map is resized by this before scoring
+    double threshold = 0.5;      // road probability above which a pixel is road
+    double road_width_px = 0.0;  // road width for from-mask at the model's scale; 0 = estimate
+    double positive_px = 3.0;    // training: pixels within this of an annotated edge are road
+    double ignore_px = 6.0;      // ... and between positive_px and this, not scored
+    nlohmann::json to_json() const;
+    static RoadModelParams from_json(const nlohmann::json& j);
+};
+
+struct RoadModel {
+    RoadNet net{nullptr};
+    RoadModelParams params;
+    nlohmann::json card;
+
+    void save(const std::string& path, bool overwrite = true);
+    // Throws IoError / FormatError (wrong file, type, version, architecture, weights).
+    static RoadModel load(const std::string& path);
+};
+
+// An 8-bit BGR image -> the network's input tensor (1, 3, H', W'), H', W' padded (reflected)
+// up to the model's multiple; rgb in [-0.5, 0.5].
+torch::Tensor road_input(const cv::Mat& bgr, int multiple);
+
+// Road probability (CV_32F, 0..1) at the image's own size: resized by the model's input
+// scale, scored in one pass, resized back.
+cv::Mat road_probability(const cv::Mat& image, RoadModel& model);
+
+struct RoadReadOptions {
+    double threshold = -1;                 // < 0 = the model's
+    std::vector<cv::Point2d> destinations;  // native pixels; empty = every end is one
+    osm::FromMaskOptions from_mask;        // road_width_px 0 = the model's (scaled), destinations set here
+};
+
+struct RoadReadResult {
+    Sam sam;
+    cv::Mat mask;  // the binary road mask the SAM was read from (native size, 0 / 255)
+    osm::FromMaskStats stats;
+};
+
+// The whole read: probability -> mask (native size) -> sam_from_mask. Throws Error when the
+// mask holds no road.
+RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const RoadReadOptions& options);
+
+// The training target of an annotated map: 1 within positive_px of an edge, 0.5 (not scored)
+// up to ignore_px, 0 elsewhere (CV_32F, the map's size).
+cv::Mat road_target(const Sam& sam, cv::Size size, double positive_px, double ignore_px);
+
+}  // namespace sam::roads

@@ -1,0 +1,213 @@
+// Tests of phi_road (sam::roads): the network's shape contract, the training target, model
+// files, that training on generated satellite maps learns their roads, and the whole read
+// through a road mask (library and `sam-read --road-model`).
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sam/graph/validate.hpp"
+#include "sam/io/graphml.hpp"
+#include "sam/io/map_list.hpp"
+#include "sam/roads/road_train.hpp"
+#include "sam/synth/dataset.hpp"
+#include "sam_test_paths.hpp"
+
+namespace fs = std::filesystem;
+using namespace sam;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path d = fs::path(sam::test::binary_dir) / "tests" / "roads" / "tmp" / (name + "_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+io::AnnotatedMap generated(std::uint64_t seed) {
+    auto g = synth::generate_map(synth::MapType::satellite, seed);
+    io::AnnotatedMap m;
+    m.name = "seed" + std::to_string(seed);
+    m.image = g.rendering.image;
+    m.sam = g.rendering.gt.sam;
+    return m;
+}
+
+// A model trained briefly on two generated satellite maps (training seeds), shared by the tests.
+roads::RoadModel& trained() {
+    static roads::RoadModel model = [] {
+        roads::RoadTrainOptions o;
+        o.steps = 250;
+        o.batch = 4;
+        o.crop = 64;
+        o.params.input_scale = 0.5;
+        o.seed = 3;
+        return roads::train_road_model({generated(1), generated(2)}, o);
+    }();
+    return model;
+}
+
+int run(const std::string& cmd, std::string* err = nullptr) {
+    const std::string errfile = (fs::temp_directory_path() / ("roads_test_err_" + std::to_string(::getpid()))).string();
+    const int status = std::system((cmd + " 2> '" + errfile + "'").c_str());
+    if (err) {
+        std::ifstream in(errfile);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        *err = ss.str();
+    }
+    fs::remove(errfile);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST(RoadNet, OutputHasTheInputSizeAndSizesMustBeMultiples) {
+    roads::RoadNet net;
+    net->eval();
+    torch::NoGradGuard g;
+    EXPECT_EQ(net->forward(torch::zeros({2, 3, 64, 80})).sizes(), (std::vector<int64_t>{2, 1, 64, 80}));
+    EXPECT_THROW(net->forward(torch::zeros({1, 3, 60, 64})), std::invalid_argument);
+    EXPECT_THROW(roads::RoadNetOptions::from_json({{"type", "road_unet"}, {"channels", {16}}}), std::invalid_argument);
+}
+
+TEST(RoadTarget, RoadNearEdgesUnscoredBandThenBackground) {
+    Sam sam;
+    NodeProps a, b;
+    a.x = 10, a.y = 20, b.x = 90, b.y = 20;
+    const auto u = sam.add_node(a), v = sam.add_node(b);
+    EdgeProps e;
+    sam.add_edge(u, v, e);
+    const cv::Mat t = roads::road_target(sam, cv::Size(100, 50), 3, 6);
+    EXPECT_EQ(t.at<float>(20, 50), 1.0f);
+    EXPECT_EQ(t.at<float>(23, 50), 1.0f);
+    EXPECT_EQ(t.at<float>(25, 50), 0.5f);
+    EXPECT_EQ(t.at<float>(30, 50), 0.0f);
+}
+
+void file_round_trip(roads::RoadModel& m) {
+    SCOPED_TRACE("file round trip");
+    const fs::path d = temp_dir("roundtrip");
+    m.save((d / "road.pt").string());
+    roads::RoadModel back = roads::RoadModel::load((d / "road.pt").string());
+    const cv::Mat img = generated(100000).image;
+    const cv::Mat p1 = roads::road_probability(img, m), p2 = roads::road_probability(img, back);
+    ASSERT_EQ(p1.size(), img.size());
+    EXPECT_EQ(cv::norm(p1, p2, cv::NORM_INF), 0.0);
+    EXPECT_EQ(back.params.input_scale, 0.5);
+    EXPECT_TRUE(back.card.contains("training"));
+}
+
+TEST(RoadTrain, DeterministicForASeed) {
+    roads::RoadTrainOptions o;
+    o.steps = 5;
+    o.batch = 2;
+    o.crop = 32;
+    const auto maps = std::vector<io::AnnotatedMap>{generated(1)};
+    auto a = roads::train_road_model(maps, o), b = roads::train_road_model(maps, o);
+    const cv::Mat img = generated(2).image;
+    EXPECT_EQ(cv::norm(roads::road_probability(img, a), roads::road_probability(img, b), cv::NORM_INF), 0.0);
+}
+
+void whole_read(roads::RoadModel& m) {
+    SCOPED_TRACE("whole read");
+    const auto map = generated(100001);
+    roads::RoadReadOptions o;
+    for (auto v : map.sam.nodes())
+        if (map.sam.node(v).kind == NodeKind::destination) o.destinations.emplace_back(map.sam.node(v).x, map.sam.node(v).y);
+    ASSERT_FALSE(o.destinations.empty());
+    const auto r = roads::read_with_roads(map.image, m, o);
+    EXPECT_TRUE(validate(r.sam).valid()) << validate(r.sam).to_text();
+    EXPECT_EQ(r.mask.size(), map.image.size());
+    EXPECT_GT(r.stats.destinations_at_ends + r.stats.destinations_on_roads, 0u);
+    for (auto v : r.sam.nodes())
+        if (r.sam.node(v).kind == NodeKind::destination) {
+            double best = 1e9;
+            for (const auto& d : o.destinations) best = std::min(best, std::hypot(r.sam.node(v).x - d.x, r.sam.node(v).y - d.y));
+            EXPECT_LT(best, 1.0) << "every destination of the read is one given";
+        }
+}
+
+// sam-read --road-model reads a map, and refuses what it cannot do.
+void cli(roads::RoadModel& m) {
+    SCOPED_TRACE("sam-read --road-model");
+    const fs::path d = temp_dir("cli");
+    m.save((d / "road.pt").string());
+    const auto map = generated(100001);
+    cv::imwrite((d / "map.png").string(), map.image);
+    io::write_graphml(map.sam, (d / "gt.graphml").string());
+    const std::string read = std::string(sam::test::tools_dir) + "/sam-read/sam-read";
+    std::string err;
+    ASSERT_EQ(run(read + " --road-model '" + (d / "road.pt").string() + "' '" + (d / "map.png").string() +
+                      "' --destinations '" + (d / "gt.graphml").string() + "' -o '" + (d / "out.graphml").string() +
+                      "' --road-mask '" + (d / "mask.png").string() + "'",
+                  &err),
+              0)
+        << err;
+    const Sam sam = io::read_graphml((d / "out.graphml").string());
+    EXPECT_TRUE(validate(sam).valid());
+    EXPECT_EQ(sam.props().map_type, "satellite");
+    EXPECT_EQ(cv::imread((d / "mask.png").string(), cv::IMREAD_UNCHANGED).size(), map.image.size());
+    EXPECT_EQ(run(read + " --road-model '" + (d / "road.pt").string() + "' --stage nodes '" + (d / "map.png").string() + "'", &err), 2);
+    EXPECT_NE(err.find("--road-model"), std::string::npos) << err;
+    EXPECT_EQ(run(read + " --type satellite --road-model none --road-mask x.png '" + (d / "map.png").string() + "'", &err), 2);
+    EXPECT_NE(err.find("--road-mask needs --road-model"), std::string::npos) << err;
+    // --type satellite reads through the bundled road model, --road-model none through the
+    // networks: on a real satellite crop (the bundled model was trained on real images; it finds
+    // no road on the generated maps' rendering).
+    const fs::path ref = fs::path(sam::test::reference_dir) / "satmap";
+    if (!fs::exists(ref / "TuasSouth3.png") || !fs::exists(ref / "TuasSouth3_graph.json")) {
+        std::cerr << "skipped the bundled road model's read: no reference satellite maps in " << ref << "\n";
+        return;
+    }
+    const std::string tool_dir = sam::test::tools_dir;
+    ASSERT_EQ(run(tool_dir + "/sam-annotate/sam-annotate -q import --type satellite '" + (ref / "TuasSouth3_graph.json").string() +
+                      "' -o '" + (d / "ts3.graphml").string() + "'", &err), 0) << err;
+    const std::string ts3 = " --type satellite '" + (ref / "TuasSouth3.png").string() + "' --destinations '" +
+                            (d / "ts3.graphml").string() + "'";
+    ASSERT_EQ(run(read + " -v" + ts3 + " -o '" + (d / "bundled.graphml").string() + "'", &err), 0) << err;
+    EXPECT_NE(err.find("satellite_road.pt"), std::string::npos) << err;
+    const Sam bundled = io::read_graphml((d / "bundled.graphml").string());
+    EXPECT_TRUE(validate(bundled).valid());
+    EXPECT_NE(bundled.props().provenance.parameters.find("road_model"), std::string::npos);
+    ASSERT_EQ(run(read + " --road-model none" + ts3 + " -o '" + (d / "networks.graphml").string() + "'", &err), 0) << err;
+    EXPECT_EQ(io::read_graphml((d / "networks.graphml").string()).props().provenance.parameters.find("road_model"),
+              std::string::npos);
+    EXPECT_EQ(run(read + " --road-model '" + (d / "map.png").string() + "' '" + (d / "map.png").string() + "' -o '" +
+                      (d / "bad.graphml").string() + "'",
+                  &err),
+              1);
+    EXPECT_NE(err.find("map.png"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(d / "bad.graphml"));
+}
+
+// One test case for everything that needs a trained model: ctest runs each case in a process
+// of its own, and the training is the slow part (about 25 s).
+TEST(RoadModel, TrainedOnGeneratedMaps) {
+    roads::RoadModel& m = trained();
+    // 250 short steps on two maps find the roads of a map it never saw: pixel F1 0.63 against
+    // 0 untrained (measured 2026-12-19, at the default threshold 0.5: the untrained net says no road).
+    {
+        const auto map = generated(100000);
+        const auto v = roads::validate_road_model(m, {map}, false);
+        roads::RoadModel untrained;
+        untrained.net = roads::RoadNet(roads::RoadNetOptions{});
+        untrained.net->eval();
+        untrained.params = m.params;
+        const auto v0 = roads::validate_road_model(untrained, {map}, false);
+        std::cerr << "pixel F1 trained " << v.f1 << " untrained " << v0.f1 << "\n";
+        EXPECT_GT(v.f1, 0.5) << "precision " << v.precision << " recall " << v.recall;
+        EXPECT_GT(v.f1, v0.f1 + 0.2);
+    }
+    file_round_trip(m);
+    whole_read(m);
+    cli(m);
+}
+
