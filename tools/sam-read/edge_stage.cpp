@@ -69,6 +69,13 @@ edges::LoadedEdgeModel& ModelCache::edge(const std::string& path) {
     return *slot;
 }
 
+roads::RoadModel& ModelCache::road(const std::string& path) {
+    const std::lock_guard lock(m_lock);
+    auto& slot = m_road[path];
+    if (!slot) slot = std::make_unique<roads::RoadModel>(roads::RoadModel::load(path));
+    return *slot;
+}
+
 void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, const std::string& map_type,
                     nlohmann::json& params, ModelCache& models) {
     const std::string path = o.model.empty() ? default_model(map_type, "edge") : o.model;

@@ -15,6 +15,7 @@
 #include "sam/edges/phi_edge.hpp"
 #include "sam/graph/sam.hpp"
 #include "sam/nodes/node_model.hpp"
+#include "sam/roads/road_model.hpp"
 
 namespace sam::read {
 
@@ -50,11 +51,13 @@ class ModelCache {
 public:
     nodes::NodeModel& node(const std::string& path);
     edges::LoadedEdgeModel& edge(const std::string& path);
+    roads::RoadModel& road(const std::string& path);
 
 private:
     std::mutex m_lock;
     std::map<std::string, std::unique_ptr<nodes::NodeModel>> m_node;
     std::map<std::string, std::unique_ptr<edges::LoadedEdgeModel>> m_edge;
+    std::map<std::string, std::unique_ptr<roads::RoadModel>> m_road;
 };
 
 // Predicts sam's edges on the map and post-processes them; records what it used under

@@ -138,17 +138,10 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
 
 // The whole read through phi_road: road probability -> mask -> the reference's SAM rules
 // (sam::osm::sam_from_mask), spanning the user's destinations when given.
-sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& mask_png) {
+sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& mask_png,
+                       sam::read::ModelCache& models) {
     using namespace sam;
-    static std::mutex lock;
-    static std::map<std::string, std::unique_ptr<roads::RoadModel>> cache;
-    roads::RoadModel* model = nullptr;
-    {
-        std::lock_guard<std::mutex> g(lock);
-        auto& slot = cache[o.road_model];
-        if (!slot) slot = std::make_unique<roads::RoadModel>(roads::RoadModel::load(o.road_model));
-        model = slot.get();
-    }
+    roads::RoadModel* model = &models.road(o.road_model);
     cli::log(1, "road model " + o.road_model);
     roads::RoadReadOptions ro;
     ro.threshold = o.road_threshold;
@@ -265,7 +258,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     std::string map_type = o.type;
     std::string mask_png;
     if (!o.road_model.empty()) {
-        sam = run_road_read(image, o, params, mask_png);
+        sam = run_road_read(image, o, params, mask_png, models);
         map_type = "satellite";
     } else if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);

@@ -306,8 +306,8 @@ bool intersect_lines(const std::vector<ArmLine>& lines, cv::Point2d& x, double& 
     return true;
 }
 
-// Nearest point of a polyline to p: distance, segment index and parameter on it.
-double nearest_on_line(const std::vector<GeoPoint>& line, const cv::Point2d& p, std::size_t& seg, double& t) {
+// Nearest point of a polyline to p: its distance and the index of the segment it lies on.
+double nearest_on_line(const std::vector<GeoPoint>& line, const cv::Point2d& p, std::size_t& seg) {
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i + 1 < line.size(); ++i) {
         const cv::Point2d a(line[i].px, line[i].py), b(line[i + 1].px, line[i + 1].py), ab = b - a;
@@ -315,7 +315,7 @@ double nearest_on_line(const std::vector<GeoPoint>& line, const cv::Point2d& p, 
         const double u = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
         const cv::Point2d q = a + u * ab;
         const double d = std::hypot(p.x - q.x, p.y - q.y);
-        if (d < best) best = d, seg = i, t = u;
+        if (d < best) best = d, seg = i;
     }
     return best;
 }
@@ -355,12 +355,11 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             if (dist < de) de = dist, end = static_cast<int>(k);
         }
         std::size_t road = 0, seg = 0;
-        double t = 0, dr = std::numeric_limits<double>::infinity();
+        double dr = std::numeric_limits<double>::infinity();
         for (std::size_t r = 0; r < net.roads.size(); ++r) {
             std::size_t s = 0;
-            double u = 0;
-            const double dist = nearest_on_line(net.roads[r].line, d, s, u);
-            if (dist < dr) dr = dist, road = r, seg = s, t = u;
+            const double dist = nearest_on_line(net.roads[r].line, d, s);
+            if (dist < dr) dr = dist, road = r, seg = s;
         }
         const GeoPoint at = pixel_point(d.x, d.y);
         // A free end close by wins over a road point a little closer: roads end short of where
@@ -387,7 +386,6 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             first_line.push_back(at);
             second.line.assign(r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1, r.line.end());
             second.line.insert(second.line.begin(), at);
-            (void)t;
             r.line = std::move(first_line);
             r.to = k;
             second.from = k;
