@@ -4,24 +4,27 @@
 # with the thresholds of eval/regression_thresholds.txt. scripts/test (the README test command,
 # what .ci/run runs) calls it after ctest. eval/README.md documents it.
 #
-#   eval/regression.sh [--build DIR] [--ref DIR] [--models DIR] [--thresholds FILE] [--out DIR]
+#   eval/regression.sh [--build DIR] [--ref DIR] [--shared DIR] [--models DIR] [--thresholds FILE] [--out DIR]
 #   eval/regression.sh --suggest MARGIN > eval/regression_thresholds.txt   (re-measure, no gate)
 #
 # Sets (fixed): sketch-ref (reference COM2_L3, ICUBE_L3), sketch-synth (sam-synth sketch seeds
 # 200000-200004), floorplan-synth (floor-plan seeds 200000-200004), satellite-ref (reference
-# TuasSouth3), and nav-easy (sam-nav sim: 8 easy routes, annotated SAMs, the SLS-Aug GLN). A set is skipped, saying why, when its reference maps, its type's models or its
-# thresholds are missing. Per map two sam-read runs: the whole read (scored end-to-end: tasks A,
+# TuasSouth3), floorplan-real (the real plans of annotations/manifest.csv, images under the
+# shared folder --shared, default two levels above --ref, read with --type floorplan), and nav-easy
+# (sam-nav sim: 8 easy routes, annotated SAMs, the SLS-Aug GLN). A set is skipped, saying why, when
+# its maps, its type's models or its thresholds are missing. Per map two sam-read runs: the whole read (scored end-to-end: tasks A,
 # e2e-B, e2e-C) and edges on the annotated nodes (the paper's protocol: tasks B, C).
 # Summary on stderr. Exit 0 all gates passed, 1 a tool failed, 2 usage, 3 a threshold was missed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 BUILD=$repo/build
 MODELS=$repo/models
 THRESHOLDS=$here/regression_thresholds.txt
 REF=${SAM_REFERENCE_DIR:-}
+SHARED=
 OUT=
 SUGGEST=
 THREADS=${THREADS:-2}
@@ -29,6 +32,7 @@ while [ $# -gt 0 ]; do
     case $1 in
     --build) BUILD=$2; shift 2 ;;
     --ref) REF=$2; shift 2 ;;
+    --shared) SHARED=$2; shift 2 ;;
     --models) MODELS=$2; shift 2 ;;
     --thresholds) THRESHOLDS=$2; shift 2 ;;
     --out) OUT=$2; shift 2 ;;
@@ -42,6 +46,8 @@ if [ -z "$REF" ] && [ -f "$BUILD/CMakeCache.txt" ]; then
     REF=$(sed -n 's/^SAM_REFERENCE_DIR:PATH=//p' "$BUILD/CMakeCache.txt")
 fi
 REF=${REF:-$repo/../shared/data/reference}
+# The shared folder whose data/ holds the annotated real plans' images (floorplan-real).
+SHARED=${SHARED:-$(dirname "$(dirname "$REF")")}
 
 log() { printf 'regression: %s\n' "$*" >&2; }
 
@@ -116,6 +122,17 @@ prepare() { # SET
             "$SAM_ANNOTATE" import "$REF/$sub/${name}_graph.json" --type "${set%-ref}" -o "$d/gt/$name.graphml" --overwrite
             printf '%s\t%s\t%s\n' "$name" "$img" "$d/gt/$name.graphml" >> "$d/maps.tsv"
         done ;;
+    floorplan-real)
+        # annotations/manifest.csv: annotation,image (the image under SHARED); every map or none
+        local ann
+        while IFS=, read -r ann img; do
+            [ -n "$ann" ] || continue
+            if [ ! -f "$SHARED/$img" ]; then
+                log "SKIP $set: image $SHARED/$img of annotations/$ann not found"
+                return 1
+            fi
+            printf '%s\t%s\t%s\n' "${ann%.graphml}" "$SHARED/$img" "$repo/annotations/$ann" >> "$d/maps.tsv"
+        done < <(tail -n +2 "$repo/annotations/manifest.csv") ;;
     esac
 }
 
@@ -124,7 +141,7 @@ gated=0
 summary=()
 misses=()
 t_start=$(date +%s)
-for set in sketch-ref sketch-synth floorplan-synth satellite-ref; do
+for set in sketch-ref sketch-synth floorplan-synth satellite-ref floorplan-real; do
     type=${set%-*}
     # What the type's models allow: both, the whole read and the paper's protocol; an edge model
     # alone, the paper's protocol (B, C); a node model alone, the nodes (A).
@@ -208,7 +225,7 @@ done
 
 # Navigation (sam-nav sim): a few easy routes on test-seed worlds, annotated SAMs, the bundled
 # SLS-Aug GLN closing the loop. Line "nav-easy sim MIN_SR_NAV MIN_PC_NAV" in the thresholds.
-sets_total=5
+sets_total=6
 if [ ! -f "$MODELS/gln_sls_aug.gln" ]; then
     log "SKIP nav-easy: no GLN model $MODELS/gln_sls_aug.gln"
     summary+=("nav-easy: skipped (no GLN model)")

@@ -7,7 +7,11 @@
 #   BUILD   built tools: a build tree (tools/<tool>/<tool>) or a flat folder of binaries (../build)
 #   REF     reference maps (../../shared/data/reference, or $SAM_REFERENCE_DIR)
 #   MODELS  model folder, <type>_node.pt and <type>_edge.pt (../models)
+#   SHARED  the shared data folder whose data/ holds the images of annotations/manifest.csv
+#           (../../shared); the floorplan-real column reads them with --type floorplan
 #   OUT     outputs (out/table1); THREADS: LibTorch threads per sam-read (2)
+#   COLUMNS_RUN  the columns to run (all: sketch floorplan satellite floorplan-real); the others
+#           say "not run"
 # Relative paths are taken from the current directory (eval/ under make -C eval).
 # Writes OUT/table1.md and prints the table on stdout; logs on stderr. Exit 1 when a tool run
 # failed (the report still says which); missing reference maps or models only skip their cells.
@@ -17,9 +21,12 @@ here=$(cd "$(dirname "$0")" && pwd)
 abspath() { realpath -m -- "$1"; }
 BUILD=$(abspath "${BUILD:-$here/../build}")
 REF=$(abspath "${REF:-${SAM_REFERENCE_DIR:-$here/../../shared/data/reference}}")
+SHARED=$(abspath "${SHARED:-$here/../../shared}")
+ANNOTATIONS=$here/../annotations
 MODELS=$(abspath "${MODELS:-$here/../models}")
 OUT=$(abspath "${OUT:-out/table1}")
 THREADS=${THREADS:-2}
+COLUMNS_RUN=${COLUMNS_RUN:-sketch floorplan satellite floorplan-real}
 PYTHON=${PYTHON:-/usr/bin/python3}
 
 # The split (documented in eval/README.md; keep the two in step).
@@ -74,6 +81,27 @@ prepare_floorplans() {
     done > "$OUT/floorplan/maps.tsv"
 }
 
+# The project's real annotated plans (annotations/manifest.csv: annotation,image with the image
+# under SHARED); a map whose image is absent is left out with a message.
+prepare_real() {
+    local n=0 ann img
+    : > "$OUT/floorplan-real/maps.tsv"
+    while IFS=, read -r ann img; do
+        [ -n "$ann" ] || continue
+        if [ ! -f "$SHARED/$img" ]; then
+            log "floorplan-real: image $SHARED/$img of annotations/$ann not found: left out"
+            printf '%s ' "${ann%.graphml}" >> "$OUT/floorplan-real/missing.txt"
+            continue
+        fi
+        printf '%s\t%s\t%s\n' "${ann%.graphml}" "$SHARED/$img" "$(abspath "$ANNOTATIONS/$ann")" >> "$OUT/floorplan-real/maps.tsv"
+        n=$((n + 1))
+    done < <(tail -n +2 "$ANNOTATIONS/manifest.csv")
+    [ "$n" -gt 0 ]
+}
+
+# The map type a column reads with (sam-read --type and the model files).
+column_type() { case $1 in floorplan-real) echo floorplan ;; *) echo "$1" ;; esac; }
+
 # One timed sam-read run; records OUT/runs.tsv and, on success, a line of OUT/TYPE/RUN.csv
 # (sam-eval --manifest: PRED,GT,NAME).
 read_map() { # TYPE NAME RUN IMAGE GT ARGS...
@@ -81,7 +109,7 @@ read_map() { # TYPE NAME RUN IMAGE GT ARGS...
     shift 5
     local pred=$OUT/$type/pred/$name.$run.graphml
     t0=$(date +%s.%N)
-    "$SAM_READ" --type "$type" --threads "$THREADS" "$@" "$img" -o "$pred" --overwrite \
+    "$SAM_READ" --type "$(column_type "$type")" --threads "$THREADS" "$@" "$img" -o "$pred" --overwrite \
         < /dev/null 2> "$OUT/$type/logs/$name.$run.log" || rc=$?
     t1=$(date +%s.%N)
     printf '%s\t%s\t%s\t%.3f\t%s\n' "$type" "$name" "$run" "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" "$rc" >> "$OUT/runs.tsv"
@@ -103,8 +131,9 @@ draw_diff() { # TYPE NAME RUN IMAGE GT EDGE_MODE
         { log "$1 $2: drawing $3 failed, see $OUT/$1/logs/draw.log"; failed=1; }
 }
 
-run_column() { # TYPE
-    local type=$1 name img gt have_node=0 have_edge=0 run
+run_column() { # COLUMN (a map type, or floorplan-real)
+    local type=$1 name img gt have_node=0 have_edge=0 run mtype
+    mtype=$(column_type "$1")
     rm -rf "${OUT:?}/$type"
     mkdir -p "$OUT/$type/gt" "$OUT/$type/pred" "$OUT/$type/logs" "$OUT/$type/draw"
     case $type in
@@ -122,17 +151,23 @@ run_column() { # TYPE
             return 0
         fi ;;
     floorplan) prepare_floorplans ;;
+    floorplan-real)
+        if ! prepare_real; then
+            log "floorplan-real: no annotated plan's image under $SHARED: column skipped"
+            column_status floorplan-real skip "map images absent ($SHARED/data)"
+            return 0
+        fi ;;
     esac
-    [ -f "$MODELS/${type}_node.pt" ] && have_node=1
-    [ -f "$MODELS/${type}_edge.pt" ] && have_edge=1
-    [ "$have_node" = 1 ] || log "$type: no node model $MODELS/${type}_node.pt: (A) and end-to-end say 'no model'"
-    [ "$have_edge" = 1 ] || log "$type: no edge model $MODELS/${type}_edge.pt: (B), (C) and end-to-end say 'no model'"
+    [ -f "$MODELS/${mtype}_node.pt" ] && have_node=1
+    [ -f "$MODELS/${mtype}_edge.pt" ] && have_edge=1
+    [ "$have_node" = 1 ] || log "$type: no node model $MODELS/${mtype}_node.pt: (A) and end-to-end say 'no model'"
+    [ "$have_edge" = 1 ] || log "$type: no edge model $MODELS/${mtype}_edge.pt: (B), (C) and end-to-end say 'no model'"
     if [ "$have_node" = 0 ] && [ "$have_edge" = 0 ]; then
         column_status "$type" nomodel "no model in $MODELS"
         return 0
     fi
     if [ -s "$OUT/$type/missing.txt" ]; then
-        column_status "$type" ok "left out (not found under $REF): $(cat "$OUT/$type/missing.txt")"
+        column_status "$type" ok "left out (not found under $([ "$type" = floorplan-real ] && echo "$SHARED" || echo "$REF")): $(cat "$OUT/$type/missing.txt")"
     else
         column_status "$type" ok ""
     fi
@@ -162,11 +197,12 @@ run_column() { # TYPE
     done
 }
 
-for type in sketch floorplan satellite; do run_column "$type"; done
+for type in $COLUMNS_RUN; do run_column "$type"; done
 
 "$PYTHON" "$here/table1_report.py" --out "$OUT" --models "$MODELS" --ref "$REF" \
     --split "sketch=$SKETCH_MAPS" --split "satellite=$SATELLITE_MAPS" \
     --split "floorplan=sam-synth -t floorplan -s $FLOORPLAN_SEED -n $FLOORPLAN_COUNT" \
+    --split "floorplan-real=$(tail -n +2 "$ANNOTATIONS/manifest.csv" | cut -d, -f1 | sed 's/\.graphml$//' | tr '\n' ' ')" \
     --threads "$THREADS" --tool "$SAM_READ"
 log "report: $OUT/table1.md"
 exit "$failed"

@@ -4,7 +4,10 @@
 Reads OUT/columns.tsv (per map type: ok, skip or nomodel), OUT/runs.tsv (one line per timed
 sam-read run) and the sam-eval --json reports OUT/<type>/{A,B,E}.json (A: the nodes run, B: edges
 on the annotated nodes scored with --edges paper, E: end-to-end). Prints the table on stdout and
-writes OUT/table1.md. Standard library only (run with Debian's /usr/bin/python3).
+writes OUT/table1.md. Per map it also counts the pieces (weakly connected components) of the
+end-to-end prediction and of the ground truth, and the pairs of destinations (rooms) that the
+prediction connects (a directed path), of those the ground truth connects. Standard library only
+(run with Debian's /usr/bin/python3).
 """
 import argparse
 import csv
@@ -14,9 +17,13 @@ import json
 import os
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 
-TYPES = ["sketch", "floorplan", "satellite"]
-TITLES = {"sketch": "sketch (hand-drawn)", "floorplan": "floor-plan", "satellite": "satellite"}
+TYPES = ["sketch", "floorplan", "satellite", "floorplan-real"]
+TITLES = {"sketch": "sketch (hand-drawn)", "floorplan": "floor-plan", "satellite": "satellite",
+          "floorplan-real": "floor-plan, real"}
+# The map type (sam-read --type, model files) of a column.
+MAP_TYPE = {"floorplan-real": "floorplan"}
 
 # The paper's Table I (precision, recall) on its held-out test set; SYSTEM.md section 4.
 PAPER = {
@@ -109,6 +116,81 @@ def compress_names(names):
     return ", ".join(out)
 
 
+def read_sam(path):
+    """(nodes {id: (kind, x, y)}, edges [(src, dst)]) of a SAM GraphML file, or None."""
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return None
+    ns = {"g": "http://graphml.graphdrawing.org/xmlns"}
+    keys = {k.get("id"): k.get("attr.name") for k in root.findall("g:key", ns)}
+    nodes, edges = {}, []
+    for n in root.iter("{%s}node" % ns["g"]):
+        d = {keys.get(x.get("key")): x.text for x in n.findall("g:data", ns)}
+        nodes[n.get("id")] = (d.get("kind"), float(d.get("x", "nan")), float(d.get("y", "nan")))
+    for e in root.iter("{%s}edge" % ns["g"]):
+        edges.append((e.get("source"), e.get("target")))
+    return nodes, edges
+
+
+def pieces(sam):
+    """Number of weakly connected components and the largest one's size."""
+    nodes, edges = sam
+    parent = {v: v for v in nodes}
+
+    def find(v):
+        while parent[v] != v:
+            parent[v] = parent[parent[v]]
+            v = parent[v]
+        return v
+
+    for a, b in edges:
+        if a in parent and b in parent:
+            parent[find(a)] = find(b)
+    sizes = {}
+    for v in nodes:
+        r = find(v)
+        sizes[r] = sizes.get(r, 0) + 1
+    return len(sizes), max(sizes.values(), default=0)
+
+
+def reach_pairs(sam, dests):
+    """Ordered pairs (a, b) of the given destination ids with a directed path a -> b."""
+    nodes, edges = sam
+    out = {}
+    for a, b in edges:
+        out.setdefault(a, []).append(b)
+    pairs = set()
+    for a in dests:
+        seen, stack = {a}, [a]
+        while stack:
+            for w in out.get(stack.pop(), []):
+                if w not in seen:
+                    seen.add(w)
+                    stack.append(w)
+        pairs |= {(a, b) for b in dests if b != a and b in seen}
+    return pairs
+
+
+def connectivity(pred_path, gt_path):
+    """Pieces of the prediction and the ground truth, and the destination pairs the prediction
+    connects of those the ground truth connects (destinations matched by position, 1 px), or None."""
+    pred, gt = read_sam(pred_path), read_sam(gt_path)
+    if pred is None or gt is None:
+        return None
+    gd = [v for v, (k, _, _) in gt[0].items() if k == "destination"]
+    pd = [v for v, (k, _, _) in pred[0].items() if k == "destination"]
+    to_gt = {}
+    for v in pd:
+        _, x, y = pred[0][v]
+        near = [g for g in gd if abs(gt[0][g][1] - x) <= 1 and abs(gt[0][g][2] - y) <= 1]
+        if near:
+            to_gt[v] = near[0]
+    want = reach_pairs(gt, gd)
+    got = {(to_gt[a], to_gt[b]) for a, b in reach_pairs(pred, list(to_gt))}
+    return {"pieces": pieces(pred), "gt_pieces": pieces(gt), "pairs": len(got & want), "gt_pairs": len(want)}
+
+
 def pr(c):
     return "%.3f / %.3f" % (c["precision"], c["recall"])
 
@@ -124,7 +206,8 @@ class Column:
         self.type = type_
         self.status = status.get("status", "missing") if status else "missing"
         self.message = status.get("message", "") if status else "not run"
-        self.model_files = {net: os.path.join(models, "%s_%s.pt" % (type_, net)) for net in ("node", "edge")}
+        self.model_files = {net: os.path.join(models, "%s_%s.pt" % (MAP_TYPE.get(type_, type_), net))
+                            for net in ("node", "edge")}
         self.have = {net: os.path.isfile(p) for net, p in self.model_files.items()}
         self.reports = {run: read_json(os.path.join(out, type_, run + ".json")) for run in RUNS}
 
@@ -132,6 +215,8 @@ class Column:
         """(text, counts or None) for one table cell."""
         if self.status == "skip":
             return "skipped", None
+        if self.status == "missing":
+            return "not run", None
         missing = [n for n in NEEDS[run] if not self.have[n]]
         if missing:
             return "no model", None
@@ -155,7 +240,7 @@ def text_table(cols):
         line = label.ljust(w0)
         for t in TYPES:
             text, _ = cols[t].cell(run, task)
-            paper = "%.3f / %.3f" % PAPER[task][t] if run != "E" else "-"
+            paper = "%.3f / %.3f" % PAPER[task][t] if run != "E" and t in PAPER[task] else "-"
             line += text.ljust(w) + paper.ljust(w)
         lines.append(line.rstrip())
     return "\n".join(lines)
@@ -171,7 +256,7 @@ def md_table(cols):
             if c is not None:
                 text = "**%s**<br><sub>%s</sub>" % (text, counts(c))
             cells.append(text)
-            cells.append("%.3f / %.3f" % PAPER[task][t] if run != "E" else "-")
+            cells.append("%.3f / %.3f" % PAPER[task][t] if run != "E" and t in PAPER[task] else "-")
         out.append("| %s | %s |" % (label, " | ".join(cells)))
     return "\n".join(out)
 
@@ -301,7 +386,9 @@ def main():
            "| column | validation maps |", "|---|---|",
            "| sketch | reference `hand_drawn/` %s (held out from the bundled sketch models) |" % split.get("sketch", "?"),
            "| floor-plan | generated, `%s` (test seeds, datasets/README.md) |" % split.get("floorplan", "?"),
-           "| satellite | reference `satmap/` %s |" % split.get("satellite", "?"), "",
+           "| satellite | reference `satmap/` %s |" % split.get("satellite", "?"),
+           "| floor-plan, real | the project's annotated real plans, `annotations/` %s (images from the shared data, "
+           "read with `--type floorplan`) |" % split.get("floorplan-real", "?"), "",
            "Reference maps from `%s` (imported with `sam-annotate import --type TYPE`)." % a.ref, ""]
 
     md += ["## Models", ""]
@@ -336,13 +423,25 @@ def main():
         sec = {(r["map"], r["run"]): r for r in runs if r["type"] == t}
         names = sorted({r["map"] for r in runs if r["type"] == t})
         md += ["### " + TITLES[t], "",
-               "| map | (A) | (B) | (C) | e2e (A) | e2e (B) | e2e (C) | s nodes | s (B) | s e2e |",
-               "|---|---|---|---|---|---|---|---|---|---|"]
+               "| map | (A) | (B) | (C) | e2e (A) | e2e (B) | e2e (C) | pieces e2e (largest) / truth | "
+               "room pairs connected e2e | s nodes | s (B) | s e2e |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        gts = {}
+        if os.path.isfile(os.path.join(a.out, t, "maps.tsv")):
+            with open(os.path.join(a.out, t, "maps.tsv")) as f:
+                gts = {l.split("\t")[0]: l.rstrip("\n").split("\t")[2] for l in f if l.strip()}
         for n in names:
             cells = []
             for _, run, task in ROWS:
                 m = per[run].get(n)
                 cells.append(pr(m[task]) if m else "-")
+            conn = connectivity(os.path.join(a.out, t, "pred", "%s.E.graphml" % n), gts[n]) if n in gts else None
+            if conn:
+                cells.append("%d (%d) / %d" % (conn["pieces"][0], conn["pieces"][1], conn["gt_pieces"][0]))
+                cells.append("%d of %d (%s)" % (conn["pairs"], conn["gt_pairs"],
+                                                "%.3f" % (conn["pairs"] / conn["gt_pairs"]) if conn["gt_pairs"] else "-"))
+            else:
+                cells += ["-", "-"]
             for run in RUNS:
                 r = sec.get((n, run))
                 cells.append("-" if r is None else ("%.2f" % float(r["seconds"]) if r["rc"] == "0"
