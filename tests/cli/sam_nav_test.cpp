@@ -317,29 +317,42 @@ TEST(SamNavCli, RunStopsAfterAGapInFrames) {
 }
 
 TEST(SamNavCli, RunStopsOnWallClockSilence) {
-    // Frames, 2 s of silence (--timeout 0.3), more frames: one stop line in between, carrying
-    // the last frame's time. The silence starts once sam-nav has answered the first frames (its
-    // status lines are flushed one by one), not at a fixed time: a slow start (a loaded machine,
-    // a sanitizer build) must not swallow the gap.
+    // Frames, silence (--timeout 0.3), more frames: one stop line in between, carrying the last
+    // frame's time. Event-based, so that no load (a busy machine, a sanitizer build) can change
+    // the verdict: the silence starts once sam-nav has answered the first three frames, and the
+    // next frames are sent once its stop line is out (or after 60 s without one: then the
+    // feature is broken and the count below fails). A stop before the first frame (t null) or
+    // after the last one is a true silence too (the writer not yet started, or descheduled
+    // before it closed the pipe): documented behaviour, set aside before the count.
     const auto dir = test::scratch_dir("sam_nav_silence_" + std::to_string(::getpid()));
     test::write_text(dir / "a.jsonl", frames(3));
     test::write_text(dir / "b.jsonl", frames(3, 0.6));
-    const std::string wait_answered = "i=0; while [ \"$(wc -l < " + q(dir / "out") +
-                                      ")\" -lt 3 ] && [ $i -lt 1200 ]; do sleep 0.05; i=$((i+1)); done; ";
+    const std::string out_file = q(dir / "out");
+    auto wait_for = [&](const std::string& count_cmd, int at_least) {
+        return "i=0; while [ \"$(" + count_cmd + " " + out_file + ")\" -lt " + std::to_string(at_least) +
+               " ] && [ $i -lt 1200 ]; do sleep 0.05; i=$((i+1)); done; ";
+    };
+    const std::string answered = wait_for("grep -c '\"edge\"'", 3);
+    const std::string stopped = wait_for("grep -c 'no frame for 0.3 s: stopped\"'", 1);
     test::write_text(dir / "out", "");
-    const std::string cmd = "(cat " + q(dir / "a.jsonl") + "; " + wait_answered + "sleep 2; cat " + q(dir / "b.jsonl") + ") | " +
-                            test::tool_path("sam-nav") + " " + run_args("--timeout 0.3") + " >" + q(dir / "out") +
+    const std::string cmd = "(cat " + q(dir / "a.jsonl") + "; " + answered + stopped + "exec cat " + q(dir / "b.jsonl") +
+                            ") | " + test::tool_path("sam-nav") + " " + run_args("--timeout 0.3") + " >" + out_file +
                             " 2>" + q(dir / "err");
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
     const std::string out = test::slurp(dir / "out"), err = test::slurp(dir / "err");
-    const auto st = statuses(lines(out));
+    auto st = statuses(lines(out));
+    auto silence = [](const nlohmann::json& j) {
+        return j.value("command", "") == "stop" && !j.contains("edge") &&
+               j.value("note", "") == "no frame for 0.3 s: stopped";
+    };
+    while (!st.empty() && silence(st.front()) && st.front()["t"].is_null()) st.erase(st.begin());
+    while (st.size() > 1 && silence(st.back()) && st.back()["t"] == st[st.size() - 2]["t"]) st.pop_back();
     ASSERT_EQ(st.size(), 7u) << out << err;
-    EXPECT_EQ(st[3]["command"], "stop");
-    EXPECT_FALSE(st[3].contains("edge"));
+    for (std::size_t i : {0u, 1u, 2u, 4u, 5u, 6u}) EXPECT_TRUE(st[i].contains("edge")) << st[i].dump();
+    EXPECT_TRUE(silence(st[3])) << st[3].dump();
     EXPECT_DOUBLE_EQ(st[3]["t"].get<double>(), 0.4);
-    EXPECT_NE(st[3].value("note", "").find("no frame for 0.3 s"), std::string::npos) << st[3].dump();
     EXPECT_DOUBLE_EQ(st[4]["t"].get<double>(), 0.6);
 }
 

@@ -120,7 +120,11 @@ MapEvaluation evaluate(const Sam& pred, const Sam& gt, const EvalOptions& option
     }
     for (std::size_t k = 0; k < gt_edges.size(); ++k) diff.gt_edges[k] = {gt_edges[k], DiffStatus::missed, std::nullopt};
 
-    for (const auto& [key, preds] : pred_by_key) {
+    for (const auto& entry : pred_by_key) {
+        // Plain references, not a structured binding: pair_up captures preds, and clang before
+        // 16 cannot capture a structured binding in a lambda (C++20 P1091).
+        const Key& key = entry.first;
+        const std::vector<std::size_t>& preds = entry.second;
         const auto it = gt_by_key.find(key);
         if (it == gt_by_key.end()) continue;
         const auto& gts = it->second;
