@@ -111,6 +111,39 @@ TEST(ModelCard, RecardKeepsTheWeightsByteForByte) {
     EXPECT_THROW(io::recard_model_file(damaged, "m.pt", {{"licence", "MIT"}}), FormatError);
 }
 
+// The native scale (issue 15): read back as recorded, absent = none, malformed = refused (also
+// by recard, so that a bad patch never reaches a read), and shown by sam-model info.
+TEST(ModelCard, NativeScale) {
+    EXPECT_FALSE(io::native_scale({{"model_type", "node"}}).has_value());
+    EXPECT_FALSE(io::native_scale({{"model_type", "node"}, {"native_scale", nullptr}}).has_value());
+    const nlohmann::json card = {{"model_type", "node"},
+                                 {"native_scale", {{"px_per_metre", 9.8}, {"range", {7.2, 20.5}}, {"maps", 80}, {"how", "median"}}}};
+    const auto n = io::native_scale(card);
+    ASSERT_TRUE(n.has_value());
+    EXPECT_DOUBLE_EQ(n->px_per_metre, 9.8);
+    ASSERT_TRUE(n->min && n->max);
+    EXPECT_DOUBLE_EQ(*n->min, 7.2);
+    EXPECT_DOUBLE_EQ(*n->max, 20.5);
+    EXPECT_EQ(n->maps, 80);
+    EXPECT_EQ(n->how, "median");
+    const auto only = io::native_scale({{"native_scale", {{"px_per_metre", 45}}}});
+    ASSERT_TRUE(only.has_value());
+    EXPECT_FALSE(only->min.has_value());
+    for (const nlohmann::json& bad : {nlohmann::json(9.8), nlohmann::json::object(), nlohmann::json{{"px_per_metre", 0}},
+                                     nlohmann::json{{"px_per_metre", -3}}, nlohmann::json{{"px_per_metre", "9.8"}},
+                                     nlohmann::json{{"px_per_metre", 9.8}, {"range", {10, 20}}},
+                                     nlohmann::json{{"px_per_metre", 9.8}, {"range", {7}}},
+                                     nlohmann::json{{"px_per_metre", 9.8}, {"maps", -1}}})
+        EXPECT_THROW(io::native_scale({{"native_scale", bad}}), std::invalid_argument) << bad.dump();
+    const std::string text = io::describe_model_card(card, "m.pt");
+    EXPECT_NE(text.find("native scale:   9.8 px/m (training maps 7.2-20.5), over 80 maps; median\n"), std::string::npos) << text;
+    EXPECT_NE(io::describe_model_card({{"model_type", "node"}}, "m.pt").find("native scale:   not recorded"), std::string::npos);
+    const std::string bytes = make_model({{"model_type", "node"}}, weights);
+    const std::string out = io::recard_model_file(bytes, "m.pt", {{"native_scale", {{"px_per_metre", 12.5}}}});
+    EXPECT_DOUBLE_EQ(io::native_scale(io::parse_model_envelope(out, "out.pt").card)->px_per_metre, 12.5);
+    EXPECT_THROW(io::recard_model_file(bytes, "m.pt", {{"native_scale", {{"px_per_metre", "big"}}}}), std::invalid_argument);
+}
+
 // Every bundled model carries the issue-13 fields, and its weights check out.
 TEST(ModelCard, BundledModelsAreCarded) {
     int seen = 0;
@@ -128,6 +161,11 @@ TEST(ModelCard, BundledModelsAreCarded) {
         ASSERT_TRUE(env.card.contains("date") && env.card["date"].is_string()) << name;
         EXPECT_NO_THROW(io::model_card_date(env.card["date"].get<std::string>())) << name;
         EXPECT_TRUE(env.card.contains("training_data") && env.card["training_data"].contains("description")) << name;
+        // Floor-plans have a ground resolution the models learned at (sam-read --px-per-metre).
+        if (name.rfind("floorplan_", 0) == 0) {
+            const auto n = io::native_scale(env.card);
+            EXPECT_TRUE(n && n->px_per_metre > 5 && n->px_per_metre < 30 && n->min && n->maps > 0) << name;
+        }
     }
     EXPECT_GE(seen, 9);  // the nine of models/README.md at least: never a vacuous pass
 }

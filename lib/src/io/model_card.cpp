@@ -1,6 +1,7 @@
 #include "sam/io/model_card.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <ctime>
@@ -226,6 +227,35 @@ std::string training_summary(const nlohmann::json& t) {
 
 }  // namespace
 
+std::optional<NativeScale> native_scale(const nlohmann::json& card) {
+    if (!card.is_object() || !card.contains("native_scale") || card["native_scale"].is_null()) return std::nullopt;
+    const auto& j = card["native_scale"];
+    if (!j.is_object()) throw std::invalid_argument("native_scale must be an object {\"px_per_metre\": P, ...}");
+    auto positive = [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0; };
+    if (!j.contains("px_per_metre") || !positive(j["px_per_metre"]))
+        throw std::invalid_argument("native_scale.px_per_metre must be a finite number above 0");
+    NativeScale n;
+    n.px_per_metre = j["px_per_metre"].get<double>();
+    if (j.contains("range") && !j["range"].is_null()) {
+        const auto& r = j["range"];
+        if (!r.is_array() || r.size() != 2 || !positive(r[0]) || !positive(r[1]) || r[0].get<double>() > n.px_per_metre ||
+            r[1].get<double>() < n.px_per_metre)
+            throw std::invalid_argument("native_scale.range must be [MIN, MAX] with 0 < MIN <= px_per_metre <= MAX");
+        n.min = r[0].get<double>();
+        n.max = r[1].get<double>();
+    }
+    if (j.contains("maps") && !j["maps"].is_null()) {
+        if (!j["maps"].is_number_integer() || j["maps"].get<long long>() < 0 || j["maps"].get<long long>() > 1000000000)
+            throw std::invalid_argument("native_scale.maps must be a count");
+        n.maps = j["maps"].get<int>();
+    }
+    if (j.contains("how") && !j["how"].is_null()) {
+        if (!j["how"].is_string()) throw std::invalid_argument("native_scale.how must be a string");
+        n.how = j["how"].get<std::string>();
+    }
+    return n;
+}
+
 std::string describe_model_card(const nlohmann::json& card, const std::string& file) {
     std::ostringstream os;
     line(os, "model", file);
@@ -254,6 +284,20 @@ std::string describe_model_card(const nlohmann::json& card, const std::string& f
     }
     line(os, "training", training_summary(card.value("training", nlohmann::json())));
     line(os, "validation", validation_summary(card));
+    try {
+        if (const auto n = native_scale(card)) {
+            std::ostringstream v;
+            v << n->px_per_metre << " px/m";
+            if (n->min) v << " (training maps " << *n->min << "-" << *n->max << ")";
+            if (n->maps > 0) v << ", over " << n->maps << " maps";
+            if (!n->how.empty()) v << "; " << n->how;
+            line(os, "native scale", v.str());
+        } else {
+            line(os, "native scale", "not recorded (sam-read --px-per-metre needs it; --scale works without)");
+        }
+    } catch (const std::invalid_argument& e) {
+        line(os, "native scale", std::string("malformed: ") + e.what());
+    }
     if (card.contains("weights_bytes"))
         line(os, "weights", text_of(card["weights_bytes"]) + " bytes, FNV-1a 64 " + card.value("weights_fnv1a64", std::string("?")));
     if (card.contains("tool")) line(os, "made by", text_of(card["tool"]));
@@ -261,7 +305,7 @@ std::string describe_model_card(const nlohmann::json& card, const std::string& f
     for (const auto& [k, v] : card.items()) {
         static const std::vector<std::string> shown = {"model_type", "map_type", "variant", "date", "licence", "intended_use",
                                                        "limitations", "training_data", "training", "validation", "metrics",
-                                                       "validation_data", "weights_bytes", "weights_fnv1a64", "tool",
+                                                       "validation_data", "native_scale", "weights_bytes", "weights_fnv1a64", "tool",
                                                        "format", "format_version"};
         if (std::find(shown.begin(), shown.end(), k) == shown.end()) rest += (rest.empty() ? "" : " ") + k;
     }
@@ -278,6 +322,7 @@ std::string recard_model_file(const std::string& bytes, const std::string& name,
     check_model_weights(bytes, env, name);
     nlohmann::json card = env.card;
     card.merge_patch(patch);
+    native_scale(card);  // a malformed native scale is refused here, not at the next read
     return model_file_header(std::move(card)) + bytes.substr(env.weights_offset);
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -55,6 +56,21 @@ struct ModelProvenance {
 // Writes the five keys into card (date empty -> null).
 void set_model_provenance(nlohmann::json& card, const ModelProvenance& provenance);
 
+// A model's native scale (issue 15): the ground resolution of the maps it was trained on, which
+// `sam-read --px-per-metre` resamples a map to. Recorded in the card as
+//   "native_scale": {"px_per_metre": P, "range": [MIN, MAX], "maps": N, "how": TEXT}
+// (P the median over the training maps, MIN..MAX their range; only px_per_metre is required).
+struct NativeScale {
+    double px_per_metre = 0;
+    std::optional<double> min, max;  // the training maps' range, when recorded
+    int maps = 0;                    // how many maps it was measured on (0 = not recorded)
+    std::string how;                 // how it was measured
+};
+// The card's native scale, or nullopt when the card records none ("native_scale" absent or null).
+// Throws std::invalid_argument when it is there but malformed: not an object, px_per_metre not a
+// finite number > 0, a range that is not [MIN, MAX] with 0 < MIN <= P <= MAX.
+std::optional<NativeScale> native_scale(const nlohmann::json& card);
+
 // A human-readable summary of a card (sam-model info): type, provenance, training, validation,
 // weights; one "key: value" line each, long values wrapped. `file` names the model in the output.
 std::string describe_model_card(const nlohmann::json& card, const std::string& file);
@@ -62,7 +78,8 @@ std::string describe_model_card(const nlohmann::json& card, const std::string& f
 // The file's bytes with its card merged with `patch` (RFC 7386 JSON merge patch) and the weights
 // byte for byte as they were (checked first). Throws FormatError for a damaged file and
 // std::invalid_argument when the patch is not an object or touches what the weights depend on
-// (format, format_version, model_type, architecture, weights_*).
+// (format, format_version, model_type, architecture, weights_*), or leaves a malformed
+// native_scale.
 std::string recard_model_file(const std::string& bytes, const std::string& name, const nlohmann::json& patch);
 
 }  // namespace sam::io
