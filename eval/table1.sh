@@ -202,7 +202,7 @@ for type in $COLUMNS_RUN; do run_column "$type"; done
 "$PYTHON" "$here/table1_report.py" --out "$OUT" --models "$MODELS" --ref "$REF" \
     --split "sketch=$SKETCH_MAPS" --split "satellite=$SATELLITE_MAPS" \
     --split "floorplan=sam-synth -t floorplan -s $FLOORPLAN_SEED -n $FLOORPLAN_COUNT" \
-    --split "floorplan-real=$(tail -n +2 "$ANNOTATIONS/manifest.csv" | cut -d, -f1 | sed 's/\.graphml$//' | tr '\n' ' ')" \
+    --split "floorplan-real=$(tail -n +2 "$ANNOTATIONS/manifest.csv" | cut -d, -f1 | sed 's/\.graphml$//' | paste -sd ' ' -)" \
     --threads "$THREADS" --tool "$SAM_READ"
 log "report: $OUT/table1.md"
 exit "$failed"
