@@ -32,7 +32,8 @@ build=$root/build-fuzz
 work=$root/eval/out/fuzz
 shared=$(cd "$root/.." && pwd)/shared
 osmnx=/usr/share/doc/python-osmnx-doc/examples/tests/input_data
-all_targets=(graphml reference_json model_card gln frame_stream osm osm_pbf manifest train_manifest destinations)
+all_targets=(graphml reference_json model_card gln frame_stream osm osm_pbf manifest train_manifest destinations
+             osm_destinations)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")
 for t in "${targets[@]}"; do
@@ -84,6 +85,7 @@ cp_seeds manifest "$root"/fuzz/seeds/manifest/* "$root"/annotations/manifest.csv
 cp_seeds train_manifest "$root"/fuzz/seeds/train_manifest/* "$root"/annotations/manifest.csv "$gen"/*/manifest.csv
 cp_seeds model_card "$root"/fuzz/seeds/model_card/*
 cp_seeds destinations "$root"/fuzz/seeds/destinations/*
+cp_seeds osm_destinations "$root"/fuzz/seeds/osm_destinations/*
 # GraphML destinations: option byte 1, then a SAM.
 for f in "$root"/annotations/*.graphml; do prefix_seed destinations '\001' "$f" 65536; done
 # Model files: the option byte picks the expected type ('1' gln, '2' node, '3' edge); only
@@ -104,7 +106,7 @@ done
 # ------------------------------------------------------------------ run
 declare -A max_len=([graphml]=65536 [reference_json]=65536 [model_card]=16384 [gln]=65536 [frame_stream]=16384
                     [osm]=65536 [osm_pbf]=65536 [manifest]=4096 [train_manifest]=4096
-                    [destinations]=65536)
+                    [destinations]=65536 [osm_destinations]=4096)
 declare -A dict=([graphml]=xml [osm]=xml [reference_json]=json [model_card]=json [gln]=json [frame_stream]=json
                  [train_manifest]=json [destinations]=xml)
 run_one() {

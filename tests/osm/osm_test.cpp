@@ -610,6 +610,36 @@ TEST(OsmInput, BadInputIsAClearErrorWithExitOne) {
     expect_error(osm + " " + q(dir / "nope.tif"), "no such file");
 }
 
+TEST(OsmInput, DestinationLinesParseOrNameTheLine) {
+    const auto d = osm::parse_destination("-122.27,37.8044,Oakland, City Hall", "--destination");
+    EXPECT_DOUBLE_EQ(d.lon, -122.27);
+    EXPECT_DOUBLE_EQ(d.lat, 37.8044);
+    EXPECT_EQ(d.name, "Oakland, City Hall");  // the name keeps its commas
+    EXPECT_EQ(osm::parse_destination("180,-90", "x").name, "");
+    // Not numbers, not finite, out of range, too few fields: a UsageError naming where.
+    for (const std::string bad : {"1", "", ",", "a,2", "1,2x", "nan,0", "0,inf", "1e400,0", "180.5,0", "0,-90.1",
+                                  "-1e308,0", "0,1e-400x"}) {
+        try {
+            osm::parse_destination(bad, "--destination");
+            ADD_FAILURE() << "accepted '" << bad << "'";
+        } catch (const UsageError& e) {
+            EXPECT_EQ(std::string(e.what()).rfind("--destination: ", 0), 0u) << e.what();
+        }
+    }
+    // A file: '#' comments and blank lines skipped; a bad line is a FormatError naming FILE:LINE.
+    const auto all = osm::parse_destinations("# lon,lat,name\n\n10,20,A\n-10.5,-20\n", "d.txt");
+    ASSERT_EQ(all.size(), 2u);
+    EXPECT_EQ(all[0].name, "A");
+    EXPECT_DOUBLE_EQ(all[1].lat, -20);
+    EXPECT_TRUE(osm::parse_destinations("", "d.txt").empty());
+    try {
+        osm::parse_destinations("10,20\n# ok\n10,200,far\n", "d.txt");
+        ADD_FAILURE() << "accepted a latitude of 200";
+    } catch (const FormatError& e) {
+        EXPECT_NE(std::string(e.what()).find("d.txt:3: coordinates out of range"), std::string::npos) << e.what();
+    }
+}
+
 TEST(OsmSam, NamedDestinationsAndWaypointsOnOakland) {
     if (!fs::exists(kOakland)) GTEST_SKIP() << "python-osmnx-doc not installed";
     const fs::path dir = temp_dir();

@@ -26,29 +26,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
     return out;
 }
 
-double parse_coord(const std::string& s, const std::string& where) {
-    try {
-        std::size_t used = 0;
-        const double v = std::stod(s, &used);
-        if (used == s.size() && std::isfinite(v)) return v;
-    } catch (const std::exception&) {
-    }
-    throw UsageError(where + ": '" + s + "' is not a number");
-}
-
-// "LON,LAT[,NAME]".
-osm::DestinationSpec parse_destination(const std::string& text, const std::string& where) {
-    const auto parts = split(text, ',');
-    if (parts.size() < 2) throw UsageError(where + ": expected LON,LAT[,NAME], got '" + text + "'");
-    osm::DestinationSpec d;
-    d.lon = parse_coord(parts[0], where);
-    d.lat = parse_coord(parts[1], where);
-    for (std::size_t i = 2; i < parts.size(); ++i) d.name += (i > 2 ? "," : "") + parts[i];
-    if (d.lat < -90 || d.lat > 90 || d.lon < -180 || d.lon > 180)
-        throw UsageError(where + ": coordinates out of range: '" + text + "'");
-    return d;
-}
-
 void write_text(const std::string& text, const OutputOptions& out) {
     io::write_all(out.output, text, out.overwrite);
 }
@@ -148,20 +125,10 @@ public:
         const std::size_t junctions = net.junction_count();
 
         std::vector<osm::DestinationSpec> dests;
-        for (const auto& d : m_dest_args) dests.push_back(parse_destination(d, "--destination"));
+        for (const auto& d : m_dest_args) dests.push_back(osm::parse_destination(d, "--destination"));
         if (!m_dest_file.empty()) {
-            std::istringstream in(io::read_all(m_dest_file));
-            std::string line;
-            long n = 0;
-            while (std::getline(in, line)) {
-                ++n;
-                if (line.empty() || line[0] == '#') continue;
-                try {
-                    dests.push_back(parse_destination(line, m_dest_file + ":" + std::to_string(n)));
-                } catch (const UsageError& e) {
-                    throw FormatError(e.what());  // a data error, its message already names FILE:LINE
-                }
-            }
+            const auto from_file = osm::parse_destinations(io::read_all(m_dest_file), m_dest_file);
+            dests.insert(dests.end(), from_file.begin(), from_file.end());
         }
         for (const auto& f : data.features) dests.push_back({f.lon, f.lat, f.name.empty() ? f.ref : f.name});
         const std::size_t added = osm::add_destinations(net, frame, dests, m_snap, m_build.arm_offset_m);

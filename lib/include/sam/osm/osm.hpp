@@ -134,6 +134,14 @@ struct DestinationSpec {
     std::string name;
 };
 
+// One "LON,LAT[,NAME]" destination (sam-annotate osm --destination; the name may hold commas).
+// Both coordinates finite, |lat| <= 90, |lon| <= 180; else throws UsageError naming `where`.
+DestinationSpec parse_destination(const std::string& text, const std::string& where);
+
+// A --destinations file's text: one "LON,LAT[,NAME]" a line, blank lines and '#' comments
+// skipped. Throws FormatError naming NAME:LINE and the fault.
+std::vector<DestinationSpec> parse_destinations(const std::string& text, const std::string& name);
+
 // Joins each destination to the nearest road (within max_snap_m metres) by a spur road from
 // a new T junction on the road; returns how many were added (the rest are outside the image
 // or too far from a road). A destination on the road itself gets a spur of spur_m to the side.
