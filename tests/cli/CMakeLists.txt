@@ -15,6 +15,9 @@ add_dependencies(determinism_cli_test sam-synth sam-nav)
 if(SAM_WITH_TORCH)
   sam_add_test(NAME sam_read_determinism_test SOURCES sam_read_determinism_test.cpp LIBS sam_io nlohmann_json::nlohmann_json)
   add_dependencies(sam_read_determinism_test sam-read sam-synth)
+  # The scale test of issue 15 section 1: generated floor-plans at 0.25x-4x, read with --px-per-metre.
+  sam_add_test(NAME sam_read_scale_test SOURCES sam_read_scale_test.cpp LIBS sam_eval sam_io)
+  add_dependencies(sam_read_scale_test sam-read sam-synth)
   # The batch recipes of docs/batch.md (Makefile, GNU parallel); skipped without GNU parallel.
   add_test(NAME batch_recipes
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_recipes_test.sh ${CMAKE_BINARY_DIR}/tools ${CMAKE_SOURCE_DIR}

@@ -165,6 +165,68 @@ TEST_F(SamRead, ScaleReadsAResampledMapInItsOwnPixels) {
     EXPECT_FALSE(fs::exists(dir / "tiny.graphml"));
 }
 
+// --px-per-metre P resamples by the model's native scale / P (its card's native_scale): a map
+// drawn at 40 px/m read by a model native at 20 px/m is the --scale 0.5 read, node for node.
+// Without a native scale in the card, with --scale, or with --scores it is a usage error.
+TEST_F(SamRead, PxPerMetreResamplesToTheModelsNativeScale) {
+    const auto d = dir.string();
+    {
+        sam::nodes::NodeModel m = sam::nodes::NodeModel::load(d + "/m.pt");
+        m.card["native_scale"] = {{"px_per_metre", 20}, {"range", {15, 30}}, {"maps", 2}};
+        m.save(d + "/native.pt");
+    }
+    const cv::Mat map = sam::io::read_image(d + "/map.png");
+    cv::Mat big;
+    cv::resize(map, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
+    sam::io::write_image(big, d + "/big.png");
+    std::ofstream(d + "/dest2.txt") << "20.5 20.5\n";
+    const std::string common = "--stage nodes --model " + d + "/native.pt --destinations " + d + "/dest2.txt " + d + "/big.png";
+    ASSERT_EQ(run(common + " --scale 0.5 -o " + d + "/by_scale.graphml"), 0);
+    ASSERT_EQ(run(common + " --px-per-metre 40 -v -o " + d + "/by_ppm.graphml"), 0);
+    {
+        std::ifstream e(dir / "err.txt");
+        const std::string log((std::istreambuf_iterator<char>(e)), {});
+        EXPECT_NE(log.find("map at 40 px/m, "), std::string::npos) << log;
+        EXPECT_NE(log.find("native.pt's native scale 20 px/m: resampled by 0.5\n"), std::string::npos) << log;
+    }
+    const sam::Sam a = sam::io::read_graphml(d + "/by_scale.graphml");
+    const sam::Sam b = sam::io::read_graphml(d + "/by_ppm.graphml");
+    ASSERT_GT(a.count(sam::NodeKind::changepoint), 0u);
+    ASSERT_EQ(a.num_nodes(), b.num_nodes());
+    auto ia = a.nodes().begin();
+    for (auto v : b.nodes()) {
+        const auto& na = a.node(*ia++);
+        EXPECT_DOUBLE_EQ(b.node(v).x, na.x);
+        EXPECT_DOUBLE_EQ(b.node(v).y, na.y);
+    }
+    EXPECT_EQ(b.props().image_width, 180);
+    const auto params = nlohmann::json::parse(b.props().provenance.parameters);
+    EXPECT_EQ(params["scale"], 0.5);
+    EXPECT_EQ(params["px_per_metre"], 40);
+    EXPECT_EQ(params["native_px_per_metre"], 20);
+    // At the native scale nothing is resampled: the plain read.
+    ASSERT_EQ(run("--stage nodes --model " + d + "/native.pt --px-per-metre 20 " + d + "/map.png -o " + d + "/same.graphml"), 0);
+    ASSERT_EQ(run("--stage nodes --model " + d + "/native.pt " + d + "/map.png -o " + d + "/plain.graphml"), 0);
+    EXPECT_EQ(sam::io::read_graphml(d + "/same.graphml").num_nodes(), sam::io::read_graphml(d + "/plain.graphml").num_nodes());
+    // Usage errors, nothing written.
+    for (const std::string& bad : {"--model " + d + "/m.pt --px-per-metre 40",  // no native scale in the card
+                                  "--model " + d + "/native.pt --px-per-metre 40 --scale 0.5",
+                                  "--model " + d + "/native.pt --px-per-metre 0", "--model " + d + "/native.pt --px-per-metre -4",
+                                  "--model " + d + "/native.pt --px-per-metre nan", "--model " + d + "/native.pt --px-per-metre x",
+                                  "--model " + d + "/native.pt --px-per-metre 1",  // 20 times larger: over 16
+                                  "--model " + d + "/native.pt --px-per-metre 40 --scores " + d + "/s.png"}) {
+        EXPECT_EQ(run("--stage nodes " + bad + " " + d + "/big.png -o " + d + "/bad.graphml"), 2) << bad;
+        EXPECT_FALSE(fs::exists(dir / "bad.graphml")) << bad;
+    }
+    std::ifstream e(dir / "err.txt");
+    const std::string last((std::istreambuf_iterator<char>(e)), {});
+    EXPECT_NE(last.find("--scores"), std::string::npos) << last;
+    run("--stage nodes --model " + d + "/m.pt --px-per-metre 40 " + d + "/big.png -o " + d + "/bad.graphml");
+    std::ifstream e2(dir / "err.txt");
+    const std::string none((std::istreambuf_iterator<char>(e2)), {});
+    EXPECT_NE(none.find("m.pt records no native scale"), std::string::npos) << none;
+}
+
 namespace {
 std::vector<std::string> names_in(const fs::path& dir) {
     std::vector<std::string> out;

@@ -31,6 +31,7 @@
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/io/map_list.hpp"
+#include "sam/io/model_card.hpp"
 #include "sam/nn/runtime.hpp"
 #include "sam/roads/road_model.hpp"
 #include "sam/nodes/predict.hpp"
@@ -60,6 +61,7 @@ struct ReadOptions {
     bool per_patch = false;
     int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
     double scale = 1.0;  // the map is resampled by this before it is read; outputs in its own pixels
+    std::string px_per_metre;  // --px-per-metre P: the map's scale; scale = the model's native / P
     // Batch mode (several maps in one process, docs/tools.md "sam-read: many maps"):
     std::vector<std::string> inputs;  // the positional maps
     std::string out_dir;              // outputs DIR/<stem>.graphml
@@ -88,6 +90,40 @@ std::string scale_text(double f) {
     std::ostringstream s;
     s << f;
     return s.str();
+}
+
+// --px-per-metre: the native scale (px/m) of the model that first looks at the map's pixels (the
+// node model; the edge model with --nodes-from; the road model for a road read), from its card.
+// Sets o.node_model / o.edges.model to the file used, so that the stages take the same one.
+// Usage error when the card records none.
+double native_px_per_metre(ReadOptions& o, sam::read::ModelCache& models, std::string& file) {
+    using namespace sam;
+    nlohmann::json card;
+    if (!o.road_model.empty()) {
+        file = o.road_model;
+        card = models.road(file).card;
+    } else if (!o.edges.nodes_from.empty()) {
+        if (o.edges.model.empty() && o.type.empty())
+            throw UsageError("--px-per-metre with --nodes-from takes the edge model's native scale: give --type or --edge-model");
+        if (o.edges.model.empty()) o.edges.model = read::default_model(o.type, "edge");
+        file = o.edges.model;
+        card = models.edge(file).card;
+    } else {
+        if (o.node_model.empty()) o.node_model = read::default_model(o.type, "node");
+        file = o.node_model;
+        card = models.node(file).card;
+    }
+    std::optional<io::NativeScale> n;
+    try {
+        n = io::native_scale(card);
+    } catch (const std::invalid_argument& e) {
+        throw FormatError(io::display_name(file), 0, e.what());
+    }
+    if (!n)
+        throw UsageError(io::display_name(file) + " records no native scale, so --px-per-metre cannot say how far to resample: "
+                         "give --scale F, or record it in the card (sam-model recard MODEL --patch FILE, FILE holding "
+                         "{\"native_scale\": {\"px_per_metre\": P}})");
+    return n->px_per_metre;
 }
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
@@ -220,7 +256,8 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         throw UsageError("--scores writes PNG: give a .png file name");
     // Checked before the (slow) stages run: a bad extension must not cost a whole read.
     const draw::Format draw_format = o.draw.empty() ? draw::Format::png : draw::format_for(o.draw);
-    if (!o.scores.empty() && o.scale != 1.0) throw UsageError("--scores draws the resampled map's score grid: not with --scale");
+    if (!o.scores.empty() && (o.scale != 1.0 || !o.px_per_metre.empty()))
+        throw UsageError("--scores draws the resampled map's score grid: not with --scale or --px-per-metre");
     auto same = [](const std::string& a, const std::string& b) {
         if (a.empty() || b.empty() || a == "-" || b == "-") return false;
         std::error_code ec;
@@ -239,7 +276,21 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     if (!o.scores.empty()) scores_out.emplace(o.scores, o.overwrite || o.scores == "-");
     std::optional<io::OutputFile> mask_out;
     if (!o.road_mask.empty()) mask_out.emplace(o.road_mask, o.overwrite || o.road_mask == "-");
+    // --px-per-metre P: resampled by the model's native scale / P (from its card, checked before
+    // the map is read).
+    std::string native_file;
+    double native_ppm = 0;
+    if (!o.px_per_metre.empty()) native_ppm = native_px_per_metre(o, models, native_file);
     const cv::Mat original = io::read_image(o.input);
+    if (native_ppm > 0) {
+        const double given_ppm = std::stod(o.px_per_metre);
+        o.scale = native_ppm / given_ppm;
+        if (!(o.scale <= 16))
+            throw UsageError("--px-per-metre " + o.px_per_metre + " would enlarge the map " + scale_text(o.scale) +
+                             " times (more than 16) to " + io::display_name(native_file) + "'s " + scale_text(native_ppm) + " px/m");
+        cli::log(1, "map at " + scale_text(given_ppm) + " px/m, " + io::display_name(native_file) + "'s native scale " +
+                        scale_text(native_ppm) + " px/m: resampled by " + scale_text(o.scale));
+    }
     // The networks look at patches of 32 px and more: a smaller map has nothing to read.
     if (original.cols < 32 || original.rows < 32)
         throw FormatError(io::display_name(o.input), 0,
@@ -287,6 +338,10 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         sam.props().image_width = original.cols;
         sam.props().image_height = original.rows;
         params["scale"] = o.scale;
+    }
+    if (native_ppm > 0) {
+        params["px_per_metre"] = std::stod(o.px_per_metre);
+        params["native_px_per_metre"] = native_ppm;
     }
     if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();
     sam.props().provenance.tool = "sam-read";
@@ -582,11 +637,16 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({1, 2, 4, 8}));
     app.add_flag("--per-patch", o.per_patch, "Score each grid point with its own patch (reference algorithm; slow)");
     sam::cli::add_threads_option(app, o.threads, "Forward passes run side by side (speed and memory, never the result: each runs on one thread)");
-    app.add_option("--scale", o.scale,
+    auto* scale_option = app.add_option("--scale", o.scale,
                    "Resample the map by this factor before reading it (a map drawn finer or coarser than the models' maps);\n"
                    "the SAM stays in the map's own pixels")
         ->capture_default_str()
         ->check(finite_range(0, 16, true));
+    app.add_option("--px-per-metre", o.px_per_metre,
+                   "The map's scale in pixels per metre: resampled to the model's native scale (its card's native_scale)\n"
+                   "before reading; the SAM stays in the map's own pixels. Not with --scale")
+        ->check(finite_range(0, 1e6, true))
+        ->excludes(scale_option);
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--road-model", o.road_model,
                    "Satellite maps: read the whole map through this road model (sam-train-export road): road mask -> "
