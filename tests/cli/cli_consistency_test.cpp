@@ -71,7 +71,7 @@ TEST(CliConsistency, AnExistingOutputIsExitOneEverywhere) {
     for (const std::string& args :
          {"import " + missing + " -o " + taken, "export " + missing + " -o " + taken,
           "draw " + cross_png + " " + missing + " -o " + taken + ".png", "from-mask " + cross_png + " " + missing + " -o " + taken,
-          "export-geo " + missing + " -o " + taken, "edit " + missing + " --bidirectional -o " + taken,
+          "export-geo " + missing + " --layer nodes -o " + taken, "edit " + missing + " --bidirectional -o " + taken,
           "edit " + cross_png + " " + f.sam + " --serve -o " + taken, "osm " + missing + " " + cross_png + " -o " + taken}) {
         std::ofstream(taken) << "mine";
         std::ofstream(taken + ".png") << "mine";

@@ -520,20 +520,24 @@ TEST(OsmExport, GeoJsonInLonLatAndOgrReadsIt) {
     const auto r = run(tool() + " export-geo " + q(sam_path) + " -o " + q(gj), f.dir);
     ASSERT_EQ(r.code, 0) << r.err;
     const Sam sam = io::read_graphml(sam_path.string());
-    const auto j = nlohmann::json::parse(io::read_all(gj.string()));
-    ASSERT_EQ(j["features"].size(), sam.num_nodes() + sam.num_edges());
+    // One file per layer (geojson_test.cpp checks the layers through GDAL).
+    const fs::path nodes = f.dir / "cross.nodes.geojson", edges = f.dir / "cross.edges.geojson";
+    EXPECT_FALSE(fs::exists(gj));
+    const auto j = nlohmann::json::parse(io::read_all(nodes.string()));
+    ASSERT_EQ(j["features"].size(), sam.num_nodes());
+    EXPECT_EQ(nlohmann::json::parse(io::read_all(edges.string()))["features"].size(), sam.num_edges());
     for (const auto& feat : j["features"]) {
-        if (feat["geometry"]["type"] != "Point") continue;
+        ASSERT_EQ(feat["geometry"]["type"], "Point");
         const double lon = feat["geometry"]["coordinates"][0], lat = feat["geometry"]["coordinates"][1];
         EXPECT_NEAR(lon, 103.74, 0.02);  // longitude first (RFC 7946), not latitude
         EXPECT_NEAR(lat, 1.29, 0.02);
     }
     if (!fs::exists("/usr/bin/ogrinfo")) GTEST_SKIP() << "ogrinfo (gdal-bin) missing";
-    const auto o = run("/usr/bin/ogrinfo -ro -al -so " + q(gj) + " > " + q(f.dir / "ogrinfo.txt"), f.dir);
+    const auto o = run("/usr/bin/ogrinfo -ro -al -so " + q(edges) + " > " + q(f.dir / "ogrinfo.txt"), f.dir);
     ASSERT_EQ(o.code, 0) << o.err;
     const std::string info = io::read_all((f.dir / "ogrinfo.txt").string());
-    EXPECT_NE(info.find("Feature Count: " + std::to_string(sam.num_nodes() + sam.num_edges())), std::string::npos)
-        << info;
+    EXPECT_NE(info.find("Feature Count: " + std::to_string(sam.num_edges())), std::string::npos) << info;
+    EXPECT_NE(info.find("Geometry: Line String"), std::string::npos) << info;
     EXPECT_NE(info.find("WGS 84"), std::string::npos) << info;
 }
 

@@ -30,6 +30,43 @@ void write_text(const std::string& text, const OutputOptions& out) {
     io::write_all(out.output, text, out.overwrite);
 }
 
+// GeoJSON output, one layer per file: GDAL's GeoJSON driver reads a file as one layer of one
+// geometry type, so a file mixing Points and LineStrings shows as "Geometry: Unknown" in QGIS.
+struct GeoJsonOutput {
+    std::string layer = "both";
+    void add(CLI::App& app) {
+        app.add_option("--layer", layer,
+                       "GeoJSON layer: nodes (Points) or edges (LineStrings) to OUT, or both to OUT.nodes.geojson and "
+                       "OUT.edges.geojson (OUT less its .geojson)")
+            ->check(CLI::IsMember({"both", "nodes", "edges"}))
+            ->capture_default_str();
+    }
+    std::vector<osm::GeoLayer> layers() const {
+        if (layer == "nodes") return {osm::GeoLayer::nodes};
+        if (layer == "edges") return {osm::GeoLayer::edges};
+        return {osm::GeoLayer::nodes, osm::GeoLayer::edges};
+    }
+    std::string path(const OutputOptions& out, osm::GeoLayer l) const {
+        return layer == "both" ? osm::geojson_layer_path(out.output, l) : out.output;
+    }
+    // Before any work, as OutputOptions::check.
+    void check(const OutputOptions& out) const {
+        if (layer == "both" && out.output == "-")
+            throw UsageError("GeoJSON has one layer per file: give -o OUT (writes OUT.nodes.geojson and "
+                             "OUT.edges.geojson) or --layer nodes|edges to write one layer to stdout");
+        for (auto l : layers()) cli::require_new_output(path(out, l), out.overwrite);
+    }
+    // Every layer is made before the first is written, so an error leaves no file.
+    void write(const Sam& sam, const OutputOptions& out) const {
+        std::vector<std::pair<std::string, std::string>> files;
+        for (auto l : layers()) files.emplace_back(path(out, l), osm::to_geojson(sam, l));
+        for (const auto& [p, text] : files) {
+            io::write_all(p, text, out.overwrite);
+            if (p != "-") cli::log(1, "wrote " + p);
+        }
+    }
+};
+
 class OsmCommand : public Command {
 public:
     const char* name() const override { return "osm"; }
@@ -95,10 +132,14 @@ public:
             ->capture_default_str();
         app.add_option("--junctions", m_junctions, "Also write the consolidated OSM junctions as CSV to this file");
         m_out.add(app, "Output");
+        m_geojson.add(app);
     }
 
     int run() override {
-        m_out.check();
+        if (m_format == "geojson")
+            m_geojson.check(m_out);
+        else
+            m_out.check();
         if (!m_junctions.empty()) cli::require_new_output(m_junctions, m_out.overwrite);
         const osm::GeoReference ref = osm::read_georeference(m_image, m_geo);
         const osm::GeoFrame frame(ref);
@@ -165,7 +206,7 @@ public:
         else if (m_format == "osmnx")
             write_text(osm::to_osmnx_graphml(sam), m_out);
         else
-            write_text(osm::to_geojson(sam), m_out);
+            m_geojson.write(sam, m_out);
         cli::log(0, std::to_string(sam.num_nodes()) + " nodes, " + std::to_string(sam.num_edges()) + " edges from " +
                         std::to_string(junctions) + " junctions, " + std::to_string(st.bends) + " bends, " +
                         std::to_string(st.waypoints) + " waypoints, " + std::to_string(st.dead_ends) + " dead ends, " +
@@ -210,6 +251,7 @@ private:
     osm::NetworkOptions m_net;
     osm::SamBuildOptions m_build;
     OutputOptions m_out;
+    GeoJsonOutput m_geojson;
 };
 
 class ExportGeoCommand : public Command {
@@ -224,12 +266,19 @@ public:
             ->check(CLI::IsMember({"geojson", "osmnx"}))
             ->capture_default_str();
         m_out.add(app, "Output");
+        m_geojson.add(app);
     }
     int run() override {
-        m_out.check();
+        if (m_format == "geojson")
+            m_geojson.check(m_out);
+        else
+            m_out.check();
         const Sam sam = io::read_graphml(m_input);
         try {
-            write_text(m_format == "geojson" ? osm::to_geojson(sam) : osm::to_osmnx_graphml(sam), m_out);
+            if (m_format == "geojson")
+                m_geojson.write(sam, m_out);
+            else
+                write_text(osm::to_osmnx_graphml(sam), m_out);
         } catch (const IoError&) {
             throw;
         } catch (const Error& e) {
@@ -241,6 +290,7 @@ public:
 private:
     std::string m_input, m_format = "geojson";
     OutputOptions m_out;
+    GeoJsonOutput m_geojson;
 };
 
 }  // namespace

@@ -1,4 +1,5 @@
 // Georeferenced SAM -> GeoJSON (EPSG:4326) and osmnx-flavoured GraphML.
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -14,61 +15,121 @@
 namespace sam::osm {
 namespace {
 
-// CRS coordinates of a node: geo_x/geo_y when present, else from the geotransform.
-void geo_of(const Sam& sam, const GeoFrame& frame, NodeId v, double& x, double& y) {
+// CRS coordinates of a node: geo_x/geo_y (+ the frame's node offset, see georeference_of)
+// when present, else from the geotransform.
+void geo_of(const Sam& sam, const GeoFrame& frame, const std::array<double, 2>& offset, NodeId v, double& x,
+            double& y) {
     const auto& n = sam.node(v);
     if (n.geo_x && n.geo_y) {
-        x = *n.geo_x;
-        y = *n.geo_y;
+        x = *n.geo_x + offset[0];
+        y = *n.geo_y + offset[1];
     } else {
         frame.pixel_to_crs(n.x, n.y, x, y);
     }
 }
 
-}  // namespace
+using J = nlohmann::ordered_json;
 
-std::string to_geojson(const Sam& sam) {
-    const GeoFrame frame(georeference_of(sam));
-    using J = nlohmann::ordered_json;
+// An extra attribute (kept as text in the SAM) as the JSON value it spells: true/false as
+// booleans, JSON-syntax numbers as numbers ("007", "1e", "nan" stay strings), else the text.
+J typed(const std::string& text) {
+    if (text == "true") return true;
+    if (text == "false") return false;
+    std::size_t i = 0;
+    const std::size_t n = text.size();
+    auto digits = [&] {
+        const std::size_t b = i;
+        while (i < n && text[i] >= '0' && text[i] <= '9') ++i;
+        return i > b;
+    };
+    if (i < n && text[i] == '-') ++i;
+    if (i < n && text[i] == '0')
+        ++i;
+    else if (!digits())
+        return text;
+    if (i < n && text[i] == '.' && (++i, !digits())) return text;
+    if (i < n && (text[i] == 'e' || text[i] == 'E')) {
+        ++i;
+        if (i < n && (text[i] == '+' || text[i] == '-')) ++i;
+        if (!digits()) return text;
+    }
+    if (i != n) return text;
+    const J v = J::parse(text, nullptr, false);
+    if (v.is_discarded() || (v.is_number_float() && !std::isfinite(v.get<double>()))) return text;
+    return v;
+}
+
+// Node lon/lat (RFC 7946 order).
+std::vector<std::pair<double, double>> lonlat_of(const Sam& sam, const GeoFrame& frame,
+                                                 const std::array<double, 2>& offset) {
     std::vector<std::pair<double, double>> ll(sam.num_nodes());
     for (NodeId v : sam.nodes()) {
         double x = 0, y = 0;
-        geo_of(sam, frame, v, x, y);
+        geo_of(sam, frame, offset, v, x, y);
         if (!frame.crs_to_lonlat(x, y, ll[v].first, ll[v].second))
             throw Error("node " + sam.node(v).id + ": cannot transform its position to longitude/latitude");
     }
+    return ll;
+}
+
+}  // namespace
+
+const char* to_string(GeoLayer layer) {
+    return layer == GeoLayer::nodes ? "nodes" : "edges";
+}
+
+std::string geojson_layer_path(const std::string& path, GeoLayer layer) {
+    std::string stem = path;
+    const std::string ext = ".geojson";
+    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0)
+        stem.resize(stem.size() - ext.size());
+    return stem + "." + to_string(layer) + ext;
+}
+
+std::string to_geojson(const Sam& sam, GeoLayer layer) {
+    std::array<double, 2> offset{};
+    const GeoFrame frame(georeference_of(sam, &offset));
+    const auto ll = lonlat_of(sam, frame, offset);
     J features = J::array();
-    for (NodeId v : sam.nodes()) {
-        const auto& n = sam.node(v);
-        J props = {{"feature", "node"}, {"id", n.id}, {"kind", to_string(n.kind)}, {"x", n.x}, {"y", n.y}};
-        for (const auto& [k, val] : n.extra) props[k] = val;
-        features.push_back({{"type", "Feature"},
-                            {"geometry", {{"type", "Point"}, {"coordinates", {ll[v].first, ll[v].second}}}},
-                            {"properties", props}});
-    }
-    for (EdgeId e : sam.edges()) {
-        const auto& ep = sam.edge(e);
-        const NodeId s = sam.source(e), t = sam.target(e);
-        J props = {{"feature", "edge"},
-                   {"id", ep.id},
-                   {"source", sam.node(s).id},
-                   {"target", sam.node(t).id},
-                   {"behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour)
-                                                                         : std::to_string(ep.behaviour)},
-                   {"slot", ep.slot}};
-        for (const auto& [k, val] : ep.extra) props[k] = val;
-        features.push_back(
-            {{"type", "Feature"},
-             {"geometry",
-              {{"type", "LineString"}, {"coordinates", {{ll[s].first, ll[s].second}, {ll[t].first, ll[t].second}}}}},
-             {"properties", props}});
+    if (layer == GeoLayer::nodes) {
+        for (NodeId v : sam.nodes()) {
+            const auto& n = sam.node(v);
+            J props = {{"id", n.id}, {"kind", to_string(n.kind)}, {"x", n.x}, {"y", n.y}};
+            if (n.score) props["score"] = *n.score;
+            for (const auto& [k, val] : n.extra)
+                if (!props.contains(k)) props[k] = typed(val);
+            features.push_back({{"type", "Feature"},
+                                {"geometry", {{"type", "Point"}, {"coordinates", {ll[v].first, ll[v].second}}}},
+                                {"properties", props}});
+        }
+    } else {
+        for (EdgeId e : sam.edges()) {
+            const auto& ep = sam.edge(e);
+            const NodeId s = sam.source(e), t = sam.target(e);
+            J props = {{"id", ep.id},
+                       {"source", sam.node(s).id},
+                       {"target", sam.node(t).id},
+                       {"behaviour", sam.behaviours().contains(ep.behaviour) ? sam.behaviours().name(ep.behaviour)
+                                                                             : std::to_string(ep.behaviour)},
+                       {"slot", ep.slot}};
+            if (ep.score) props["score"] = *ep.score;
+            if (ep.scale) props["scale"] = *ep.scale;
+            for (const auto& [k, val] : ep.extra)
+                if (!props.contains(k)) props[k] = typed(val);
+            features.push_back({{"type", "Feature"},
+                                {"geometry",
+                                 {{"type", "LineString"},
+                                  {"coordinates", {{ll[s].first, ll[s].second}, {ll[t].first, ll[t].second}}}}},
+                                {"properties", props}});
+        }
     }
     J doc = {{"type", "FeatureCollection"}, {"features", features}};
     return doc.dump(1) + "\n";
 }
 
 std::string to_osmnx_graphml(const Sam& sam) {
-    const GeoReference ref = georeference_of(sam);
+    std::array<double, 2> offset{};
+    const GeoReference ref = georeference_of(sam, &offset);
     const GeoFrame frame(ref);
     std::ostringstream o;
     o << "<?xml version='1.0' encoding='utf-8'?>\n"
@@ -106,7 +167,7 @@ std::string to_osmnx_graphml(const Sam& sam) {
     for (NodeId v : sam.nodes()) {
         const auto& n = sam.node(v);
         double x = 0, y = 0;
-        geo_of(sam, frame, v, x, y);
+        geo_of(sam, frame, offset, v, x, y);
         std::set<NodeId> nb;
         for (auto [e, end] = boost::out_edges(v, g); e != end; ++e) nb.insert(boost::target(*e, g));
         for (auto [e, end] = boost::in_edges(v, g); e != end; ++e) nb.insert(boost::source(*e, g));
@@ -136,8 +197,8 @@ std::string to_osmnx_graphml(const Sam& sam) {
         else {
             // Great-circle-free fallback: distance in a local metric frame.
             double a = 0, b = 0, c = 0, d = 0, lon = 0, lat = 0;
-            geo_of(sam, frame, s, sx, sy);
-            geo_of(sam, frame, t, tx, ty);
+            geo_of(sam, frame, offset, s, sx, sy);
+            geo_of(sam, frame, offset, t, tx, ty);
             if (frame.crs_to_lonlat(sx, sy, lon, lat)) frame.lonlat_to_metric(lon, lat, a, b);
             if (frame.crs_to_lonlat(tx, ty, lon, lat)) frame.lonlat_to_metric(lon, lat, c, d);
             length = io::format_double(std::hypot(c - a, d - b));

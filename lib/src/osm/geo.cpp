@@ -136,7 +136,7 @@ GeoReference read_georeference(const std::string& image, const GeoReferenceOptio
     return ref;
 }
 
-GeoReference georeference_of(const Sam& sam) {
+GeoReference georeference_of(const Sam& sam, std::array<double, 2>* node_offset) {
     const auto& gp = sam.props();
     if (gp.crs.empty() || !gp.geotransform)
         throw Error("the SAM is not georeferenced (graph attributes crs and geotransform are needed)");
@@ -145,6 +145,32 @@ GeoReference georeference_of(const Sam& sam) {
     ref.geotransform = *gp.geotransform;
     ref.width = gp.image_width;
     ref.height = gp.image_height;
+    if (node_offset) *node_offset = {0.0, 0.0};
+    init_gdal();
+    OGRSpatialReference srs;
+    if (srs.SetFromUserInput(gp.crs.c_str()) != OGRERR_NONE || !srs.IsLocal()) return ref;  // GeoFrame reports it
+    // A local (engineering) frame: georeferenced only through a recorded UTM origin (sam-synth).
+    const auto epsg = gp.extra.find("utm_epsg"), origin = gp.extra.find("utm_origin");
+    if (epsg == gp.extra.end() || origin == gp.extra.end())
+        throw Error("the SAM is not georeferenced: its CRS is a local engineering frame (metres of a generated "
+                    "world), which has no place on the Earth (only sam-synth satellite maps record one, in "
+                    "utm_epsg and utm_origin)");
+    std::istringstream in(origin->second);
+    double e0 = 0, n0 = 0;
+    std::string rest;
+    int code = 0;
+    try {
+        code = std::stoi(epsg->second);
+    } catch (const std::exception&) {
+        code = 0;
+    }
+    if (!(in >> e0 >> n0) || (in >> rest) || !std::isfinite(e0) || !std::isfinite(n0) || code <= 0)
+        throw Error("bad graph attributes utm_epsg '" + epsg->second + "' / utm_origin '" + origin->second +
+                    "' (expected an EPSG code and \"EASTING NORTHING\")");
+    ref.crs = "EPSG:" + std::to_string(code);
+    ref.geotransform[0] += e0;
+    ref.geotransform[3] += n0;
+    if (node_offset) *node_offset = {e0, n0};
     return ref;
 }
 

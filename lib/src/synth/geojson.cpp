@@ -53,6 +53,10 @@ const char* local_crs_wkt() {
 std::string world_to_geojson(const World& w, const PlacedGroundTruth* placed) {
     Json root;
     root["type"] = "FeatureCollection";
+    // Local metres, not WGS 84 (RFC 7946's only CRS): the legacy "crs" member with the local
+    // engineering CRS, which GDAL (3.6 tested) reads back as that ENGCRS; without it OGR and QGIS
+    // would place the world at 0..100 degrees of longitude/latitude.
+    root["crs"] = {{"type", "name"}, {"properties", {{"name", local_crs_wkt()}}}};
     root["sam_synth"] = {{"format", 1},
                          {"kind", w.kind == WorldKind::indoor ? "indoor" : "outdoor"},
                          {"style", w.style},
@@ -108,8 +112,18 @@ std::string world_to_geojson(const World& w, const PlacedGroundTruth* placed) {
         const auto& sam = placed->sam;
         for (auto v : sam.nodes()) {
             const auto& n = sam.node(v);
-            fs.push_back(feature("Point", pt(placed->world[v]), {{"feature", "sam_node"}, {"id", n.id}, {"kind", to_string(n.kind)}}));
+            fs.push_back(feature("Point", pt(placed->world[v]), {{"feature", "sam_node"}, {"id", v}, {"sam_id", n.id}, {"kind", to_string(n.kind)}}));
         }
+    }
+    // A unique feature id (the index): GDAL takes it as the FID, so the per-kind "id" property
+    // stays a field and the features can be copied into one table (ogr2ogr to GeoPackage).
+    for (std::size_t i = 0; i < fs.size(); ++i) {
+        Json f;
+        f["type"] = "Feature";
+        f["id"] = i;
+        f["geometry"] = std::move(fs[i]["geometry"]);
+        f["properties"] = std::move(fs[i]["properties"]);
+        fs[i] = std::move(f);
     }
     root["features"] = std::move(fs);
     return root.dump() + "\n";

@@ -32,8 +32,13 @@ struct GeoReferenceOptions {
 GeoReference read_georeference(const std::string& image, const GeoReferenceOptions& options = {});
 
 // The georeference a SAM carries (graph crs + geotransform + image size). Throws Error when
-// the graph is not georeferenced.
-GeoReference georeference_of(const Sam& sam);
+// the graph is not georeferenced. A sam-synth satellite SAM is in its world's local metre
+// frame (a LOCAL_CS) and records where that frame lies in UTM (graph utm_epsg, utm_origin =
+// "easting0 northing0", docs/synth.md): its georeference is then that UTM zone, with the
+// geotransform shifted by the origin, and *node_offset (when given) is set to the origin, which
+// node geo_x/geo_y (world metres) need adding to be in the returned CRS ({0, 0} otherwise).
+// A local CRS without such an origin is an Error: such a SAM is not georeferenced.
+GeoReference georeference_of(const Sam& sam, std::array<double, 2>* node_offset = nullptr);
 
 // Normalises a CRS given as EPSG:n, WKT or PROJ text to "EPSG:n" (when it has an EPSG code)
 // or WKT. Throws Error("unknown CRS ...") when GDAL does not know it.

@@ -181,10 +181,20 @@ Sam build_sam(const RoadNetwork& net, const SamBuildOptions& options = {}, SamBu
 
 // ---------------------------------------------------------------- Export
 
-// GeoJSON FeatureCollection in EPSG:4326 (RFC 7946, lon/lat order): a Point per node
-// (id, kind, x/y pixels) and a LineString per edge (id, source, target, behaviour, slot).
-// Throws Error when the SAM is not georeferenced.
-std::string to_geojson(const Sam& sam);
+// The GeoJSON layers of a SAM. GDAL's GeoJSON driver (and so QGIS) reads a file as one
+// layer of one geometry type, so nodes and edges go to separate FeatureCollections.
+enum class GeoLayer { nodes, edges };
+const char* to_string(GeoLayer layer);
+
+// GeoJSON FeatureCollection in EPSG:4326 (RFC 7946, lon/lat order) of one layer:
+// nodes = a Point per node (id, kind, x/y pixels, score), edges = a LineString per edge (id,
+// source, target, behaviour, slot, score, scale); extra attributes added typed (numbers as
+// numbers, true/false as booleans). Throws Error when the SAM is not georeferenced
+// (georeference_of).
+std::string to_geojson(const Sam& sam, GeoLayer layer);
+
+// The file of one layer for an output name: "a/x.geojson" or "a/x" -> "a/x.nodes.geojson".
+std::string geojson_layer_path(const std::string& path, GeoLayer layer);
 
 // GraphML in the flavour osmnx.load_graphml reads: integer node ids, graph crs, node x/y in
 // CRS units plus osmid and street_count, edges with key (element id), osmid, length (metres)
