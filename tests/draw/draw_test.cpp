@@ -1,6 +1,7 @@
 // The drawing library: sizes, determinism, SVG well-formedness, styles present, bad input.
 #include <cmath>
 #include <filesystem>
+#include <variant>
 
 #include <expat.h>
 #include <gtest/gtest.h>
@@ -46,6 +47,13 @@ std::size_t occurrences(const std::string& s, const std::string& what) {
     std::size_t n = 0;
     for (auto pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
     return n;
+}
+
+// The picture of a map whose legend went into a margin: the map's size, wider or taller by
+// at most the legend (diff legends are at most about 450 px wide and 250 px high).
+bool map_with_margin(cv::Size picture, cv::Size map) {
+    return (picture.height == map.height && picture.width >= map.width && picture.width <= map.width + 600) ||
+           (picture.width >= map.width && picture.height > map.height && picture.height <= map.height + 400);
 }
 
 TEST(Draw, RasterHasTheMapSizeAndShowsEveryStyle) {
@@ -145,7 +153,7 @@ TEST(DrawDiff, StylesAndCounts) {
     const auto ev = eval::evaluate(pred, gt);
     const Scene sc = diff_scene(lattice_map(), pred, gt, ev);
     const cv::Mat img = render_raster(sc);
-    EXPECT_EQ(img.cols, 600);
+    EXPECT_TRUE(map_with_margin(img.size(), lattice_map().size())) << img.size();
     EXPECT_GT(count_colour(img, {0, 114, 178}, 10), 200);   // matched
     EXPECT_GT(count_colour(img, {213, 94, 0}, 10), 50);     // missed
     EXPECT_GT(count_colour(img, {204, 121, 167}, 10), 30);  // spurious
@@ -173,8 +181,8 @@ TEST(Draw, FarOffNodesAreClippedNotWalked) {
         const cv::Mat map = lattice_map();
         EXPECT_EQ(render_raster(sam_scene(map, pred)).size(), map.size());
         const auto ev = eval::evaluate(pred, gt);
-        EXPECT_EQ(render_raster(diff_scene(map, pred, gt, ev)).size(), map.size());
-        EXPECT_EQ(render_raster(diff_scene(map, gt, pred, eval::evaluate(gt, pred))).size(), map.size());
+        EXPECT_TRUE(map_with_margin(render_raster(diff_scene(map, pred, gt, ev)).size(), map.size()));
+        EXPECT_TRUE(map_with_margin(render_raster(diff_scene(map, gt, pred, eval::evaluate(gt, pred))).size(), map.size()));
         std::string error;
         EXPECT_TRUE(well_formed_xml(render_svg(diff_scene(map, pred, gt, ev)), &error)) << error;
     }
@@ -244,11 +252,103 @@ TEST(Draw, ReferenceMapsDrawAtTheirSize) {
             const cv::Mat img = render_raster(sam_scene(map, sam));
             EXPECT_EQ(img.size(), map.size()) << name;
             const auto ev = eval::evaluate(sam, sam);
-            EXPECT_EQ(render_raster(diff_scene(map, sam, sam, ev)).size(), map.size()) << name;
+            EXPECT_TRUE(map_with_margin(render_raster(diff_scene(map, sam, sam, ev)).size(), map.size())) << name;
             ++maps;
         }
     }
     EXPECT_GE(maps, 1);
+}
+
+// A small map: the legend would cover most of it, so it goes into a margin beside the map,
+// which is drawn exactly as without a legend.
+TEST(DrawLegend, SmallMapPutsTheLegendInAMargin) {
+    const cv::Mat map(150, 200, CV_8UC3, cv::Scalar(200, 200, 200));
+    Sam sam;
+    const auto a = sam.add_node(NodeKind::changepoint, 30, 30), b = sam.add_node(NodeKind::changepoint, 170, 30);
+    const auto c = sam.add_node(NodeKind::destination, 170, 120);
+    sam.add_edge(a, b, EdgeProps{"e0", 1, 0, std::nullopt, std::nullopt, {}});
+    sam.add_edge(b, c, EdgeProps{"e1", 2, 0, std::nullopt, std::nullopt, {}});
+    DrawOptions o;
+    o.title = "small.graphml";
+    const Scene sc = sam_scene(map, sam, o);
+    EXPECT_TRUE(sc.width > 200 || sc.height > 150) << sc.width << " x " << sc.height;
+    int legend_boxes = 0;
+    for (const auto& shape : sc.shapes)
+        if (const auto* r = std::get_if<Rect>(&shape)) {
+            ++legend_boxes;
+            EXPECT_TRUE(r->x >= 200 || r->y >= 150) << "legend box at " << r->x << ", " << r->y << " covers the map";
+        }
+    EXPECT_EQ(legend_boxes, 1);
+    o.legend = false;
+    const cv::Mat bare = render_raster(sam_scene(map, sam, o));
+    ASSERT_EQ(bare.size(), map.size());
+    const cv::Mat with = render_raster(sc);
+    cv::Mat diff;
+    cv::absdiff(with(cv::Rect(0, 0, 200, 150)), bare, diff);
+    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "the map part changed";
+    // The diff legend (wider) too; deterministic.
+    const auto ev = eval::evaluate(sam, sam);
+    const Scene d1 = diff_scene(map, sam, sam, ev), d2 = diff_scene(map, sam, sam, ev);
+    EXPECT_TRUE(d1.width > 200 || d1.height > 150);
+    EXPECT_EQ(encode_scene(d1, Format::png), encode_scene(d2, Format::png));
+    // A large map keeps its size: the legend fits over it.
+    EXPECT_EQ(render_raster(sam_scene(lattice_map(), test::lattice_sam())).size(), lattice_map().size());
+}
+
+// Node ids on a crowded graph: no label overlaps another label or any node marker.
+TEST(DrawLabels, DoNotOverlapOnACrowdedGraph) {
+    const cv::Mat map(200, 400, CV_8UC3, cv::Scalar(255, 255, 255));
+    Sam sam;
+    std::vector<NodeId> row;
+    for (int i = 0; i < 14; ++i) row.push_back(sam.add_node(NodeKind::changepoint, 60 + 14 * i, 60, "n" + std::to_string(10 + i)));
+    for (int i = 0; i < 6; ++i) sam.add_node(NodeKind::destination, 80 + 30 * i, 100 + 6 * (i % 2), "dst" + std::to_string(i));
+    for (std::size_t i = 0; i + 1 < row.size(); ++i)
+        sam.add_edge(row[i], row[i + 1], EdgeProps{"e" + std::to_string(i), 1, 0, std::nullopt, std::nullopt, {}});
+    DrawOptions o;
+    o.labels = true;
+    o.legend = false;
+    for (int pass = 0; pass < 2; ++pass) {
+        SCOPED_TRACE(pass ? "diff" : "plain");
+        const Scene sc = pass ? diff_scene(map, sam, sam, eval::evaluate(sam, sam), o) : sam_scene(map, sam, o);
+        struct B {
+            double x0, y0, x1, y1;
+        };
+        std::vector<B> labels, markers;
+        std::vector<std::string> texts;
+        for (const auto& shape : sc.shapes) {
+            if (const auto* t = std::get_if<Text>(&shape)) {
+                labels.push_back({t->pos.x, t->pos.y - t->size, t->pos.x + text_width(t->text, t->size), t->pos.y + 0.25 * t->size});
+                texts.push_back(t->text);
+            } else if (const auto* c = std::get_if<Circle>(&shape)) {
+                markers.push_back({c->centre.x - c->radius, c->centre.y - c->radius, c->centre.x + c->radius, c->centre.y + c->radius});
+            } else if (const auto* p = std::get_if<Polygon>(&shape); p && p->points.size() == 4) {  // destination diamonds
+                B b{1e9, 1e9, -1e9, -1e9};
+                for (const auto& q : p->points) b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x), std::max(b.y1, q.y)};
+                markers.push_back(b);
+            }
+        }
+        ASSERT_EQ(labels.size(), sam.num_nodes());
+        auto overlap = [](const B& a, const B& b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; };
+        for (std::size_t i = 0; i < labels.size(); ++i) {
+            EXPECT_GE(labels[i].x0, 0) << texts[i];
+            EXPECT_GE(labels[i].y0, 0) << texts[i];
+            for (std::size_t j = i + 1; j < labels.size(); ++j) EXPECT_FALSE(overlap(labels[i], labels[j])) << texts[i] << " / " << texts[j];
+            for (const auto& m : markers) EXPECT_FALSE(overlap(labels[i], m)) << texts[i] << " over a node";
+        }
+    }
+}
+
+TEST(DrawDiff, TitleSaysWhichIsThePrediction) {
+    EXPECT_EQ(diff_title("run/pred.graphml", "gt/truth.graphml"), "prediction: pred.graphml  truth: truth.graphml");
+    EXPECT_EQ(diff_title("a/x.graphml", "b/x.graphml"), "prediction: a/x.graphml  truth: b/x.graphml");
+    EXPECT_EQ(diff_title("out/a/x.graphml", "ref/a/x.graphml"), "prediction: out/a/x.graphml  truth: ref/a/x.graphml");
+    EXPECT_EQ(diff_title("-", "b/x.graphml"), "prediction: <stdin>  truth: x.graphml");
+    EXPECT_EQ(diff_title("x.graphml", "./x.graphml"), "prediction: x.graphml  truth: x.graphml");  // the same file
+    DrawOptions o;
+    o.title = diff_title("a/x.graphml", "b/x.graphml");
+    const Sam sam = test::lattice_sam();
+    const std::string svg = render_svg(diff_scene(lattice_map(), sam, sam, eval::evaluate(sam, sam), o));
+    EXPECT_NE(svg.find(">prediction: a/x.graphml  truth: b/x.graphml<"), std::string::npos);
 }
 
 }  // namespace

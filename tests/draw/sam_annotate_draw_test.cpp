@@ -85,12 +85,22 @@ TEST_F(DrawCli, Diff) {
     ASSERT_EQ(r.rc, 0) << r.err;
     const std::string svg = test::slurp(out);
     EXPECT_TRUE(well_formed_xml(svg));
-    EXPECT_NE(svg.find("pred.graphml vs cross.graphml"), std::string::npos);
+    // The title says which file is the prediction and which the truth.
+    EXPECT_NE(svg.find("prediction: pred.graphml  truth: cross.graphml"), std::string::npos);
     EXPECT_NE(svg.find(">missed<"), std::string::npos);
     r = run_tool("sam-annotate", "draw " + map_png + " " + p + " --diff " + sam + " --radius 50 --edges paper -o " +
                                      (dir / "diff.png").string());
     ASSERT_EQ(r.rc, 0) << r.err;
-    EXPECT_EQ(io::image_size((dir / "diff.png").string()).width, io::image_size(map_png).width);
+    // The map's height; wider by the legend's margin when the map is small.
+    EXPECT_EQ(io::image_size((dir / "diff.png").string()).height, io::image_size(map_png).height);
+    EXPECT_GE(io::image_size((dir / "diff.png").string()).width, io::image_size(map_png).width);
+    // Prediction and truth of the same name: their folders tell them apart.
+    std::filesystem::create_directories(dir / "run");
+    const std::string same = (dir / "run" / "cross.graphml").string();
+    io::write_graphml(pred, same);
+    r = run_tool("sam-annotate", "draw " + map_png + " " + same + " --diff " + sam + " -o " + (dir / "same.svg").string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(test::slurp((dir / "same.svg").string()).find("prediction: run/cross.graphml  truth: "), std::string::npos);
 }
 
 TEST_F(DrawCli, UsageErrors) {

@@ -76,7 +76,7 @@ public:
             if (m_radius > 0) eo.radius = m_radius;
             const auto ev = eval::evaluate(sam, gt, eo);
             for (const auto& n : ev.notes) cli::log(0, n);
-            if (!title_given) m_opt.title += " vs " + (m_gt == "-" ? std::string("<stdin>") : std::filesystem::path(m_gt).filename().string());
+            if (!title_given) m_opt.title = draw::diff_title(m_sam, m_gt);
             draw::write_scene(draw::diff_scene(map, sam, gt, ev, m_opt), m_out.output, format, m_out.overwrite);
             cli::log(1, "A: " + std::to_string(ev.counts.nodes.tp) + " of " + std::to_string(ev.counts.nodes.annotated) +
                             " changepoints matched");

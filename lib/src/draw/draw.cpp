@@ -189,8 +189,37 @@ struct Keep {
     double weight = 1.0;
 };
 
+// A legend wider than this share of the picture, or larger than this share of its area, is
+// put in a margin beside the map instead of over it.
+constexpr double kLegendMaxWidthShare = 0.45, kLegendMaxAreaShare = 0.15;
+
+void draw_legend(Scene& sc, const std::vector<LegendRow>& rows, const Style& st, Vec2 o, double w, double h, double ts,
+                 const std::vector<double>& col_w, double label_w, double node_w, double edge_w);
+
+// Widens the picture by a white margin that holds a box of w x h: on the right when the box fits
+// the map's height, else below (widening too if the box is wider than the map). The background
+// is resampled to the map's part of the picture first, so the map itself is drawn as before.
+// Returns the margin's top-left corner.
+Vec2 add_margin(Scene& sc, double w, double h) {
+    const int mw = sc.width, mh = sc.height;
+    cv::Mat bg;
+    if (sc.background.empty())
+        bg = cv::Mat(mh, mw, CV_8UC3, cv::Scalar(255, 255, 255));
+    else if (sc.background.cols == mw && sc.background.rows == mh)
+        bg = sc.background;
+    else
+        cv::resize(sc.background, bg, cv::Size(mw, mh), 0, 0, mw < sc.background.cols ? cv::INTER_AREA : cv::INTER_LINEAR);
+    const bool right = h <= mh;
+    const int add_w = right ? static_cast<int>(std::ceil(w)) : std::max(0, static_cast<int>(std::ceil(w)) - mw);
+    const int add_h = right ? 0 : static_cast<int>(std::ceil(h));
+    cv::copyMakeBorder(bg, sc.background, 0, add_h, 0, add_w, cv::BORDER_CONSTANT, cv::Scalar(255, 255, 255));
+    sc.width = sc.background.cols;
+    sc.height = sc.background.rows;
+    return right ? Vec2{static_cast<double>(mw), 0.0} : Vec2{0.0, static_cast<double>(mh)};
+}
+
 // Places the legend where it hides the least (weighted) drawing, trying positions along the
-// picture's border, top-right first.
+// picture's border, top-right first; on a small map, in a margin beside it.
 void add_legend(Scene& sc, const std::vector<LegendRow>& rows, const Style& st, const std::vector<Keep>& keep) {
     if (rows.empty()) return;
     // On short, wide maps a legend at full size would cover most of the height: shrink it to
@@ -219,6 +248,13 @@ void add_legend(Scene& sc, const std::vector<LegendRow>& rows, const Style& st, 
     w = std::ceil(w + 2 * pad);
     const double h = std::ceil(2 * pad + row_h * static_cast<double>(rows.size()) - 0.4 * ts);
     const double m = std::max(2.0, 0.4 * pad);
+    // On a small map the legend would hide a large part of it (up to 3/4 of the width): it goes
+    // into a white margin beside the map (right when it fits the height, else below).
+    if (w > kLegendMaxWidthShare * sc.width || w * h > kLegendMaxAreaShare * sc.width * sc.height) {
+        const Vec2 o = add_margin(sc, w + 2 * m, h + 2 * m);
+        draw_legend(sc, rows, st, {o.x + m, o.y + m}, w, h, ts, col_w, label_w, node_w, edge_w);
+        return;
+    }
     const double x_max = std::max(m, sc.width - w - m), y_max = std::max(m, sc.height - h - m);
     std::vector<Vec2> candidates;
     constexpr int steps = 8;
@@ -238,6 +274,13 @@ void add_legend(Scene& sc, const std::vector<LegendRow>& rows, const Style& st, 
             o = c;
         }
     }
+    draw_legend(sc, rows, st, o, w, h, ts, col_w, label_w, node_w, edge_w);
+}
+
+void draw_legend(Scene& sc, const std::vector<LegendRow>& rows, const Style& st, Vec2 o, double w, double h, double ts,
+                 const std::vector<double>& col_w, double label_w, double node_w, double edge_w) {
+    const double pad = 0.7 * ts, row_h = 1.75 * ts, col_gap = 1.0 * ts;
+    const double glyph_w = node_w + edge_w, glyph_room = glyph_w > 0 ? glyph_w + 0.4 * ts : 0.0;
     sc.add(Rect{o.x, o.y, w, h, white, Stroke{grey, 1.0, Dash::solid}, 0.92});
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const auto& r = rows[i];
@@ -297,10 +340,55 @@ void sample(std::vector<Keep>& out, Vec2 a, Vec2 b, double step, double weight, 
     for (int i = 0; i <= n; ++i) out.push_back({add(a, {b.x - a.x, b.y - a.y}, double(i) / n), weight});
 }
 
+struct Box {
+    double x0, y0, x1, y1;
+    bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+// Node ids beside their nodes without collisions: for each node in turn, the first of a ring of
+// candidate places (up-right first, then right, down-right, ..., then the same farther out)
+// whose box hits neither a label placed before nor a node marker and lies inside the picture;
+// when none is free, the one that overlaps least. Deterministic: node order and fixed candidates.
 void add_labels(Scene& sc, const Sam& s, const Mapper& at, const Style& st) {
+    std::vector<Box> nodes, placed;
     for (auto v : s.nodes()) {
         const Vec2 c = at(s.node(v).x, s.node(v).y);
-        sc.add(Text{{c.x + st.node_r + 1.5, c.y - st.node_r - 1.0}, s.node(v).id, st.label, dark, false, white});
+        const double r = marker_radius(s.node(v).kind, st);
+        nodes.push_back({c.x - r, c.y - r, c.x + r, c.y + r});
+    }
+    const double th = st.label, gap = 1.5;
+    // Unit directions, up-right first, then clockwise (y down).
+    static constexpr std::array<std::array<double, 2>, 8> dirs{
+        {{1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}}};
+    for (auto v : s.nodes()) {
+        const auto& n = s.node(v);
+        const Vec2 c = at(n.x, n.y);
+        const double r = marker_radius(n.kind, st);
+        const double tw = text_width(n.id, th);
+        Box best{};
+        Vec2 best_pos{};
+        double best_cost = 1e300;
+        for (int ring = 1; ring <= 3 && best_cost > 0; ++ring) {
+            const double d = r + gap + (ring - 1) * (th + 2 * gap);
+            for (const auto& dir : dirs) {
+                // The box's near corner / edge centre sits d from the node centre along dir.
+                const double x0 = dir[0] > 0 ? c.x + d : dir[0] < 0 ? c.x - d - tw : c.x - 0.5 * tw;
+                const double y1 = dir[1] < 0 ? c.y - d : dir[1] > 0 ? c.y + d + th * 1.3 : c.y + 0.65 * th;
+                const Box b{x0 - 1, y1 - 1.3 * th - 1, x0 + tw + 1, y1 + 1};
+                double cost = 0;
+                for (const auto& o : placed) cost += b.overlaps(o) ? 1.0 : 0.0;
+                for (std::size_t k = 0; k < nodes.size(); ++k) cost += b.overlaps(nodes[k]) ? 1.0 : 0.0;
+                if (b.x0 < 0 || b.y0 < 0 || b.x1 > sc.width || b.y1 > sc.height) cost += 0.5;
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best = b;
+                    best_pos = {x0, y1 - 0.3 * th};  // baseline: room below it for descenders
+                }
+                if (cost == 0) break;
+            }
+        }
+        placed.push_back(best);
+        sc.add(Text{best_pos, n.id, th, dark, false, white});
     }
 }
 
@@ -524,6 +612,27 @@ Scene diff_scene(const cv::Mat& map, const Sam& pred, const Sam& gt, const eval:
         add_legend(sc, rows, st, keep);
     }
     return sc;
+}
+
+std::string diff_title(const std::string& pred_path, const std::string& gt_path) {
+    auto parts = [](const std::string& path) {
+        std::vector<std::string> out;  // file name first, then its folders outwards
+        if (path == "-") return std::vector<std::string>{"<stdin>"};
+        for (std::filesystem::path p = std::filesystem::path(path).lexically_normal(); !p.empty() && p.has_filename();
+             p = p.parent_path())
+            out.push_back(p.filename().string());
+        if (out.empty()) out.push_back(path);
+        return out;
+    };
+    const auto a = parts(pred_path), b = parts(gt_path);
+    auto shown = [](const std::vector<std::string>& v, std::size_t n) {
+        std::string s;
+        for (std::size_t i = std::min(n, v.size()); i-- > 0;) s += v[i] + (i ? "/" : "");
+        return s;
+    };
+    std::size_t n = 1;
+    while (shown(a, n) == shown(b, n) && (n < a.size() || n < b.size())) ++n;
+    return "prediction: " + shown(a, n) + "  truth: " + shown(b, n);
 }
 
 std::string encode_scene(const Scene& scene, Format format) {

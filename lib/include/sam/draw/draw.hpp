@@ -23,8 +23,8 @@ struct DrawOptions {
     double scale = 1.0;       // output size = map size x scale, in (0, 16]
     double line_scale = 1.0;  // multiplies stroke widths and marker sizes, in (0, 10]
     double fade = 0.45;       // how far the map is washed towards white under the overlay, [0, 1]
-    bool legend = true;
-    bool labels = false;      // node ids beside the nodes
+    bool legend = true;       // over the map where it hides least; in a margin beside a small map
+    bool labels = false;      // node ids beside the nodes, placed so that they do not collide
     std::string title;        // first legend line, e.g. the SAM's file name
     // Throws sam::UsageError naming the option that is out of range.
     void check() const;
@@ -49,6 +49,11 @@ std::vector<std::string> behaviour_tags(const BehaviourSet& set);
 // the rest at their predicted ones.
 Scene diff_scene(const cv::Mat& map, const Sam& pred, const Sam& gt, const eval::MapEvaluation& evaluation,
                  const DrawOptions& options = {});
+
+// The diff's legend title, saying which file is which: "prediction: PRED  truth: GT" with the
+// file names, or, when the names are the same, with as many parent folders as tell them apart
+// ("prediction: a/x.graphml  truth: b/x.graphml"); "-" is "<stdin>".
+std::string diff_title(const std::string& pred_path, const std::string& gt_path);
 
 // Renders the scene and writes it atomically (temporary file + rename; "-" = stdout), as PNG
 // through OpenCV or as SVG. On failure nothing is left behind.
