@@ -111,7 +111,8 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
 navigates with them. Tools: sam-read, sam-annotate, sam-eval, sam-synth, sam-nav, sam-model,\n\
 sam-train-export, with the bundled models; static libraries, headers, CMake package and\n\
 pkg-config file for building against it.")
-set(SAM_DEB_MAINTAINER "sam developers <sam-dev@invalid>" CACHE STRING "Maintainer field of the Debian package")
+# The project has no public contact address; localhost says so (set SAM_DEB_MAINTAINER to package for others).
+set(SAM_DEB_MAINTAINER "sam developers <sam@localhost>" CACHE STRING "Maintainer field of the Debian package")
 set(CPACK_PACKAGE_CONTACT "${SAM_DEB_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${SAM_DEB_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
