@@ -120,6 +120,37 @@ TEST(FromMask, CrossroadAndTFollowTheReferencePattern) {
     }
 }
 
+// Free space given: the arm offsets come from the corridor between the walls (40 px wide
+// around the cross's 14 px roads), not from the mask's width.
+TEST(FromMask, FreeSpaceSetsTheArmOffsets) {
+    const cv::Mat mask = cross_mask();
+    cv::Mat free(mask.size(), CV_8UC1, cv::Scalar(0));
+    cv::rectangle(free, cv::Rect(0, 130, 400, 40), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(free, cv::Rect(180, 0, 40, 300), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(free, cv::Rect(287, 150, 40, 100), cv::Scalar(255), cv::FILLED);
+    osm::FromMaskOptions o;
+    o.node_k = 0.9;
+    o.free_space = free;
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(mask, o, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_NEAR(st.road_width_px, 14.0, 1.5);  // the mask's width still drives the cleaning
+    EXPECT_NEAR(st.arm_width_px, 40.0, 4.0);
+    int arms = 0;
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (n.kind != NodeKind::changepoint) continue;
+        const double d = std::hypot(n.x - 200.0, n.y - 150.0);
+        if (d < 60) {
+            ++arms;
+            EXPECT_NEAR(d, 0.9 * 40.0, 4.0);
+        }
+    }
+    EXPECT_EQ(arms, 4);
+    o.free_space = cv::Mat(10, 10, CV_8UC1, cv::Scalar(255));
+    EXPECT_THROW(osm::sam_from_mask(mask, o), std::invalid_argument);
+}
+
 // Destinations given: the SAM is the part of the network they span. On the cross mask, the
 // west, north and east exits are destinations; the south arm and the spur lead to no
 // destination and go, so the crossroad is a T (3 arm changepoints) and the spur's T goes.

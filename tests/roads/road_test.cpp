@@ -92,6 +92,55 @@ TEST(RoadTarget, RoadNearEdgesUnscoredBandThenBackground) {
     EXPECT_EQ(t.at<float>(30, 50), 0.0f);
 }
 
+// A T junction cluster centred at (100, 100) with arms 20 px out to the west, east and
+// south (joined by turns, go-forward across), each arm joined by go-forward to an end 60 px
+// farther out; every edge both ways, as the ground truth stores them.
+Sam t_cluster() {
+    Sam sam(BehaviourSet::decision());
+    const int L = 0, F = 1, R = 2;
+    auto node = [&](NodeKind k, double x, double y) {
+        NodeProps p;
+        p.kind = k, p.x = x, p.y = y;
+        return sam.add_node(p);
+    };
+    const auto w = node(NodeKind::changepoint, 80, 100), e = node(NodeKind::changepoint, 120, 100),
+               s = node(NodeKind::changepoint, 100, 120);
+    const auto we = node(NodeKind::destination, 20, 100), ee = node(NodeKind::destination, 180, 100),
+               se = node(NodeKind::destination, 100, 180);
+    auto both = [&](NodeId a, NodeId b, int ab, int ba) {
+        sam.add_edge(a, b, ab, 0);
+        sam.add_edge(b, a, ba, 0);
+    };
+    both(w, e, F, F);
+    both(s, w, R, L);  // from the south arm (heading north) west is a left turn: edge s->w is left
+    both(s, e, L, R);
+    both(w, we, F, F);
+    both(e, ee, F, F);
+    both(s, se, F, F);
+    return sam;
+}
+
+TEST(RoadTarget, CentreLinesCollapseClustersToTheirCentre) {
+    const Sam sam = t_cluster();
+    const auto segs = roads::centre_line_segments(sam);
+    ASSERT_EQ(segs.size(), 3u);  // centre to each end, once per pair
+    for (const auto& [a, b] : segs) {
+        const cv::Point2d c = std::hypot(a.x - 100, a.y - 100) < std::hypot(b.x - 100, b.y - 100) ? a : b;
+        EXPECT_NEAR(c.x, 100.0, 0.5);
+        EXPECT_NEAR(c.y, 100.0, 0.5);  // not the arms' mean (100, 106.7)
+    }
+    const cv::Mat edges = roads::road_target(sam, cv::Size(200, 200), 2, 4);
+    const cv::Mat centre = roads::road_target(sam, cv::Size(200, 200), 2, 4, true);
+    // The turn edge from the west arm to the south arm passes (90, 110): road in the SAM's
+    // own edges, background in the centre lines; the junction centre is road in both only
+    // in the centre lines (the edges pass 0 px from it along w-e too: check the stem).
+    EXPECT_EQ(edges.at<float>(110, 90), 1.0f);
+    EXPECT_EQ(centre.at<float>(110, 90), 0.0f);
+    EXPECT_EQ(centre.at<float>(110, 100), 1.0f);  // the stem south from the centre
+    EXPECT_EQ(centre.at<float>(100, 100), 1.0f);
+    EXPECT_EQ(centre.at<float>(100, 60), 1.0f);
+}
+
 void file_round_trip(roads::RoadModel& m) {
     SCOPED_TRACE("file round trip");
     const fs::path d = temp_dir("roundtrip");

@@ -195,6 +195,7 @@ sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::jso
     cli::log(1, std::to_string(r.stats.junctions) + " junctions, road width " + std::to_string(r.stats.road_width_px) +
                     " px; destinations: " + std::to_string(r.stats.destinations_at_ends) + " at road ends, " +
                     std::to_string(r.stats.destinations_on_roads) + " on roads, " +
+                    std::to_string(r.stats.destinations_by_spur) + " by a spur through the free space, " +
                     std::to_string(r.stats.destinations_unsnapped) + " too far from a road");
     if (r.stats.destinations_unsnapped > 0)
         cli::log(0, "warning: " + std::to_string(r.stats.destinations_unsnapped) +
@@ -216,15 +217,16 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     using namespace sam;
     ReadOptions o = given;
     if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
-    // Satellite maps: the whole read goes through the bundled road model (road mask -> the
-    // reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on TuasSouth3 against .23
-    // through the node and edge networks), unless a node-stage option asks for the networks.
+    // Satellite maps and floor-plans: the whole read goes through the bundled road model (road
+    // mask -> the reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on TuasSouth3
+    // against .23 through the node and edge networks, .85 on floorplan-synth against .47),
+    // unless a node-stage option asks for the networks.
     if (o.road_model == "none") {
         o.road_model.clear();
-    } else if (o.road_model.empty() && o.type == "satellite" && o.stage == "edges" && o.edges.nodes_from.empty() &&
-               o.node_model.empty() && o.scores.empty() && o.edges.model.empty()) {
+    } else if (o.road_model.empty() && (o.type == "satellite" || o.type == "floorplan") && o.stage == "edges" &&
+               o.edges.nodes_from.empty() && o.node_model.empty() && o.scores.empty() && o.edges.model.empty()) {
         try {
-            o.road_model = read::default_model("satellite", "road");
+            o.road_model = read::default_model(o.type, "road");
         } catch (const IoError& e) {
             throw IoError(std::string(e.what()) + " (or --road-model none: the node and edge networks)");
         }
@@ -244,7 +246,6 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
             !o.edges.model.empty())
             throw UsageError("--road-model reads the whole map through a road mask: not with --nodes-from, --stage nodes, "
                              "--scores, --model or --edge-model");
-        if (!o.type.empty() && o.type != "satellite") throw UsageError("--road-model reads satellite maps: --type satellite");
         if (o.road_mask == "-" && o.output == "-") throw UsageError("the GraphML and --road-mask cannot both go to stdout");
         if (!o.road_mask.empty() && o.road_mask != "-" && std::filesystem::path(o.road_mask).extension() != ".png")
             throw UsageError("--road-mask writes PNG: give a .png file name");
@@ -310,7 +311,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     std::string mask_png;
     if (!o.road_model.empty()) {
         sam = run_road_read(image, o, params, mask_png, models);
-        map_type = "satellite";
+        if (map_type.empty()) map_type = "satellite";
     } else if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
         if (map_type.empty()) {
@@ -649,9 +650,10 @@ int main(int argc, char** argv) {
         ->excludes(scale_option);
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--road-model", o.road_model,
-                   "Satellite maps: read the whole map through this road model (sam-train-export road): road mask -> "
+                   "Read the whole map through this road model (sam-train-export road): road mask -> "
                    "the reference's SAM rules, spanning --destinations; replaces the node and edge networks "
-                   "(default with --type satellite: the bundled satellite_road.pt; 'none': the networks)");
+                   "(default with --type satellite or floorplan: the bundled satellite_road.pt or floorplan_road.pt; "
+                   "'none': the networks)");
     app.add_option("--road-threshold", o.road_threshold, "Road probability threshold (default: the road model's)")
         ->check(finite_range(0, 1));
     app.add_option("--road-mask", o.road_mask, "Also write the road mask read with --road-model (.png, - = stdout)");

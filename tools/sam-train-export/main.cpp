@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
     auto* gln_app = app.add_subcommand("gln", "Train the GLN of the SAM Localisation System on simulated trajectories");
     gln.setup(*gln_app);
     sam::train_export::RoadCommand road;
-    auto* road_app = app.add_subcommand("road", "Train phi_road (per-pixel road probability of satellite maps)");
+    auto* road_app = app.add_subcommand("road", "Train phi_road (per-pixel road probability: satellite roads, floor-plan corridors, sketch streets)");
     road.setup(*road_app);
     sam::cli::examples::add_footers(app);  // docs/man/sam-train-export.md, EXAMPLES
     return sam::cli::run(app, argc, argv, [&] {

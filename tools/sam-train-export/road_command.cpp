@@ -51,6 +51,16 @@ void RoadCommand::setup(CLI::App& app) {
     app.add_option("--road-width", m_train.params.road_width_px,
                    "Road width from-mask uses when reading (px at the model's scale; 0 = estimate from the mask)")
         ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+    app.add_flag("--centre-lines", m_train.params.centre_lines,
+                 "Target: the lines between junction centres (clusters collapsed), not the SAM's edges "
+                 "(floor-plans, sketches: clusters as wide as a corridor)");
+    app.add_flag("--free-space-width", m_train.params.free_space_width,
+                 "Reading: arm offsets from the width of the map's free space around each road, not the mask's");
+    app.add_option("--free-threshold", m_train.params.free_threshold, "Reading: pixels brighter than this are free space (0-254)")
+        ->check(CLI::Range(0, 254))->capture_default_str();
+    app.add_option("--node-k", m_train.params.node_k,
+                   "Reading: arm changepoints at node-k x the arm width from a junction centre (0 = from-mask's default)")
+        ->check(CLI::Range(0.0, 10.0))->capture_default_str();
     app.add_option("--channels", m_train.net.channels, "Channels per encoder level (each level halves the size)")->capture_default_str();
     app.add_option("--seed", m_train.seed, "Random seed")->capture_default_str();
     app.add_flag("!--no-tune", m_tune, "Keep --threshold instead of tuning it on --val");
@@ -91,10 +101,13 @@ int RoadCommand::run() {
     std::vector<std::string> names, vnames;
     for (const auto& m : maps) names.push_back(m.name);
     for (const auto& m : vmaps) vnames.push_back(m.name);
+    // The maps' own type (the SAMs record it); satellite when they do not.
+    std::string type = "satellite";
+    if (!maps.empty() && !maps.front().sam.props().map_type.empty()) type = maps.front().sam.props().map_type;
     io::set_model_provenance(model.card,
-                             m_provenance.make("Research: the road probability of satellite maps like its training data, "
+                             m_provenance.make("Research: the road probability of " + type + " maps like its training data, "
                                                "for sam-read --road-model (the whole read through a road mask)",
-                                               map_training_data("satellite", m_data, m_exclude, names, m_val, vnames)));
+                                               map_training_data(type, m_data, m_exclude, names, m_val, vnames)));
     model.save(m_output, m_overwrite);
     return cli::exit_ok;
 }

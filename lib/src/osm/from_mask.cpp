@@ -130,6 +130,24 @@ double road_width(const std::vector<GeoPoint>& line, const cv::Mat& dist) {
     return width_from_distance(median(d));
 }
 
+// The free space's distance transform, each pixel replaced by the maximum within the mask's
+// road width: a centre line read from a mask may run a little off the corridor's middle.
+cv::Mat free_space_width_field(const cv::Mat& free_space, double mask_width) {
+    cv::Mat bin = free_space > 0, dt, out;
+    cv::distanceTransform(bin, dt, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    const int r = std::max(1, static_cast<int>(std::lround(0.5 * mask_width)));
+    cv::dilate(dt, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+    return out;
+}
+
+// A road's free-space width: 2 x the median of the field over its whole line.
+double free_space_width(const std::vector<GeoPoint>& line, const cv::Mat& field) {
+    std::vector<double> d;
+    d.reserve(line.size());
+    for (const auto& p : line) d.push_back(dist_at(field, p.px, p.py));
+    return std::max(1.0, 2.0 * median(d));
+}
+
 double arc_length(const std::vector<cv::Point>& path) {
     double s = 0;
     for (std::size_t i = 1; i < path.size(); ++i) s += std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
@@ -336,7 +354,68 @@ void drop_dead(RoadNetwork& net, std::vector<char>& dead) {
 }
 
 // FromMaskOptions::destinations: snap, cut, prune (see there). Pixel frame (mx = px).
-void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& dests, double snap, FromMaskStats& st) {
+// Splits road r after line segment seg at p, which becomes node k: from -> k, k -> to.
+void cut_road(RoadNetwork& net, std::size_t r_index, std::size_t seg, const GeoPoint& p, int k) {
+    Road& r = net.roads[r_index];
+    Road second = r;
+    std::vector<GeoPoint> first_line(r.line.begin(), r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1);
+    first_line.push_back(p);
+    second.line.assign(r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1, r.line.end());
+    second.line.insert(second.line.begin(), p);
+    r.line = std::move(first_line);
+    r.to = k;
+    second.from = k;
+    net.roads.push_back(std::move(second));
+}
+
+// The road point a walk through the free space from d reaches first (breadth-first over
+// 8-connected free pixels, at most limit steps): road index and segment, or false. Walls stop
+// the walk, so a room's destination reaches its corridor through the door.
+bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, const cv::Point2d& d, double limit,
+                                   std::size_t& road, std::size_t& seg, cv::Point& hit) {
+    const int W = free.cols, H = free.rows;
+    cv::Mat label(H, W, CV_32S, cv::Scalar(-1));
+    std::vector<std::pair<std::size_t, std::size_t>> ids;
+    for (std::size_t r = 0; r < net.roads.size(); ++r)
+        for (std::size_t i = 0; i + 1 < net.roads[r].line.size(); ++i) {
+            const auto& a = net.roads[r].line[i];
+            const auto& b = net.roads[r].line[i + 1];
+            cv::line(label, cv::Point(static_cast<int>(std::lround(a.px)), static_cast<int>(std::lround(a.py))),
+                     cv::Point(static_cast<int>(std::lround(b.px)), static_cast<int>(std::lround(b.py))),
+                     cv::Scalar(static_cast<int>(ids.size())), 3);
+            ids.emplace_back(r, i);
+        }
+    const cv::Point start(std::clamp(static_cast<int>(std::lround(d.x)), 0, W - 1), std::clamp(static_cast<int>(std::lround(d.y)), 0, H - 1));
+    cv::Mat depth(H, W, CV_32S, cv::Scalar(-1));
+    std::vector<cv::Point> frontier{start}, next;
+    depth.at<int>(start) = 0;
+    for (int step = 0; !frontier.empty() && step <= limit; ++step) {
+        for (const cv::Point& q : frontier) {
+            const int id = label.at<int>(q);
+            if (id >= 0) {
+                road = ids[static_cast<std::size_t>(id)].first;
+                seg = ids[static_cast<std::size_t>(id)].second;
+                hit = q;
+                return true;
+            }
+        }
+        next.clear();
+        for (const cv::Point& q : frontier)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const cv::Point n(q.x + dx, q.y + dy);
+                    if (n.x < 0 || n.y < 0 || n.x >= W || n.y >= H || depth.at<int>(n) >= 0) continue;
+                    if (!free.at<uchar>(n) && label.at<int>(n) < 0) continue;
+                    depth.at<int>(n) = step + 1;
+                    next.push_back(n);
+                }
+        std::swap(frontier, next);
+    }
+    return false;
+}
+
+void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& dests, double snap, const cv::Mat& free,
+                              double spur_limit, FromMaskStats& st) {
     auto degrees = [&] {
         std::vector<int> deg(net.nodes.size(), 0);
         for (const auto& r : net.roads) ++deg[static_cast<std::size_t>(r.from)], ++deg[static_cast<std::size_t>(r.to)];
@@ -380,22 +459,38 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             n.kind = RoadNodeKind::destination;
             n.pos = at;
             net.nodes.push_back(n);
-            Road& r = net.roads[road];
-            Road second = r;
-            std::vector<GeoPoint> first_line(r.line.begin(), r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1);
-            first_line.push_back(at);
-            second.line.assign(r.line.begin() + static_cast<std::ptrdiff_t>(seg) + 1, r.line.end());
-            second.line.insert(second.line.begin(), at);
-            r.line = std::move(first_line);
-            r.to = k;
-            second.from = k;
-            net.roads.push_back(std::move(second));
+            cut_road(net, road, seg, at, k);
             ++st.destinations_on_roads;
+        } else if (cv::Point hit; !free.empty() && spur_limit > 0 &&
+                   reach_road_through_free_space(net, free, d, spur_limit, road, seg, hit)) {
+            // A spur from the road point the free space leads to (a room's door onto its
+            // corridor): a junction cut into the road there, and a road on to the destination.
+            const auto& line = net.roads[road].line;
+            const cv::Point2d a(line[seg].px, line[seg].py), b(line[seg + 1].px, line[seg + 1].py), ab = b - a;
+            const double l2 = ab.dot(ab);
+            const double u = l2 > 0 ? std::clamp((cv::Point2d(hit) - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+            const cv::Point2d q = a + u * ab;
+            const int j = static_cast<int>(net.nodes.size());
+            RoadNode jn;
+            jn.kind = RoadNodeKind::junction;
+            jn.pos = pixel_point(q.x, q.y);
+            net.nodes.push_back(jn);
+            cut_road(net, road, seg, jn.pos, j);
+            RoadNode dn;
+            dn.kind = RoadNodeKind::destination;
+            dn.pos = at;
+            net.nodes.push_back(dn);
+            Road spur = net.roads[road];
+            spur.from = j;
+            spur.to = j + 1;
+            spur.line = {jn.pos, at};
+            net.roads.push_back(std::move(spur));
+            ++st.destinations_by_spur;
         } else {
             ++st.destinations_unsnapped;
         }
     }
-    if (st.destinations_at_ends + st.destinations_on_roads == 0) return;  // nothing to span: keep it all
+    if (st.destinations_at_ends + st.destinations_on_roads + st.destinations_by_spur == 0) return;  // nothing to span: keep it all
 
     std::vector<char> dead(net.roads.size(), 0);
     auto prune = [&] {
@@ -464,6 +559,7 @@ bool FromMaskOptions::is_valid(std::string* error) const {
         !(merge_arm_from_k >= 0) || !(merge_arm_to_k > merge_arm_from_k) || merge_arm_to_k > 100)
         return fail("crossroad merge factors out of range");
     if (!std::isfinite(destination_snap_px)) return fail("destination snap distance must be finite");
+    if (!std::isfinite(destination_spur_px)) return fail("destination spur length must be finite");
     for (const auto& d : destinations)
         if (!std::isfinite(d.x) || !std::isfinite(d.y)) return fail("destination positions must be finite");
     return true;
@@ -553,6 +649,8 @@ cv::Mat clean_road_mask(const cv::Mat& mask, const FromMaskOptions& opt, double 
 RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& opt, FromMaskStats* stats) {
     std::string why;
     if (!opt.is_valid(&why)) throw std::invalid_argument("sam_from_mask: " + why);
+    if (!opt.free_space.empty() && (opt.free_space.size() != mask.size() || opt.free_space.type() != CV_8UC1))
+        throw std::invalid_argument("sam_from_mask: the free space must be an 8-bit single-channel image of the mask's size");
     FromMaskStats st;
     const int W = mask.cols, H = mask.rows;
 
@@ -807,7 +905,8 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
 
     // 5b. The part the user's destinations span.
     if (!opt.destinations.empty())
-        restrict_to_destinations(net, opt.destinations, opt.destination_snap_px >= 0 ? opt.destination_snap_px : 4.0 * width, st);
+        restrict_to_destinations(net, opt.destinations, opt.destination_snap_px >= 0 ? opt.destination_snap_px : 4.0 * width,
+                                 opt.free_space, opt.destination_spur_px >= 0 ? opt.destination_spur_px : 25.0 * width, st);
 
     // 6. Splice pass-through nodes, split sharp bends into corners (the OSM pipeline's code).
     NetworkOptions no;
@@ -819,15 +918,24 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     simplify_road_network(net, no);
     if (net.roads.empty()) throw Error("no road in the mask (only skeleton fragments shorter than --min-branch)");
 
-    // 7. Each cluster's arm offset: node_k x its widest arm.
-    std::vector<double> widest(net.nodes.size(), 0.0);
+    // 7. Each cluster's arm offset: node_k x its widest arm (the mask's width), or the upper
+    // median of its arms' free-space widths.
+    const bool free = !opt.free_space.empty();
+    cv::Mat free_dist;
+    if (free) free_dist = free_space_width_field(opt.free_space, width);
+    std::vector<std::vector<double>> arm_w(net.nodes.size());
+    std::vector<double> all_w;
     for (const auto& r : net.roads) {
-        const double w = road_width(r.line, dist);
-        for (int k : {r.from, r.to}) widest[static_cast<std::size_t>(k)] = std::max(widest[static_cast<std::size_t>(k)], w);
+        const double w = free ? free_space_width(r.line, free_dist) : road_width(r.line, dist);
+        all_w.push_back(w);
+        for (int k : {r.from, r.to}) arm_w[static_cast<std::size_t>(k)].push_back(w);
     }
+    st.arm_width_px = all_w.empty() ? width : median(all_w);
     for (std::size_t k = 0; k < net.nodes.size(); ++k) {
         auto& n = net.nodes[k];
-        if (n.kind == RoadNodeKind::junction || n.kind == RoadNodeKind::bend) n.arm_offset_m = opt.node_k * widest[k];
+        const auto& ws = arm_w[k];
+        const double w = ws.empty() ? st.arm_width_px : free ? median(ws) : *std::max_element(ws.begin(), ws.end());
+        if (n.kind == RoadNodeKind::junction || n.kind == RoadNodeKind::bend) n.arm_offset_m = opt.node_k * w;
         st.junctions += n.kind == RoadNodeKind::junction;
         st.corners += n.kind == RoadNodeKind::bend;
         st.dead_ends += n.kind == RoadNodeKind::dead_end;
@@ -841,7 +949,7 @@ Sam sam_from_mask(const cv::Mat& mask, const FromMaskOptions& opt, FromMaskStats
     FromMaskStats st;
     const RoadNetwork net = road_network_from_mask(mask, opt, &st);
     SamBuildOptions bo;
-    bo.arm_offset_m = opt.node_k * st.road_width_px;
+    bo.arm_offset_m = opt.node_k * (opt.free_space.empty() ? st.road_width_px : st.arm_width_px);
     bo.arm_fraction = opt.arm_fraction;
     bo.turn_threshold_deg = opt.turn_threshold_deg;
     bo.uturn_deg = opt.uturn_deg;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <numeric>
+#include <set>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -74,8 +77,16 @@ torch::Tensor RoadNetImpl::forward(const torch::Tensor& x) {
 }
 
 nlohmann::json RoadModelParams::to_json() const {
-    return {{"input_scale", input_scale}, {"threshold", threshold}, {"road_width_px", road_width_px},
-            {"positive_px", positive_px}, {"ignore_px", ignore_px}};
+    nlohmann::json j = {{"input_scale", input_scale}, {"threshold", threshold}, {"road_width_px", road_width_px},
+                        {"positive_px", positive_px}, {"ignore_px", ignore_px}};
+    // Written only when set, so the satellite model's card keeps its form.
+    if (centre_lines) j["centre_lines"] = true;
+    if (free_space_width) {
+        j["free_space_width"] = true;
+        j["free_threshold"] = free_threshold;
+    }
+    if (node_k > 0) j["node_k"] = node_k;
+    return j;
 }
 
 RoadModelParams RoadModelParams::from_json(const nlohmann::json& j) {
@@ -85,6 +96,12 @@ RoadModelParams RoadModelParams::from_json(const nlohmann::json& j) {
     p.road_width_px = j.value("road_width_px", p.road_width_px);
     p.positive_px = j.value("positive_px", p.positive_px);
     p.ignore_px = j.value("ignore_px", p.ignore_px);
+    p.centre_lines = j.value("centre_lines", p.centre_lines);
+    p.free_space_width = j.value("free_space_width", p.free_space_width);
+    p.free_threshold = j.value("free_threshold", p.free_threshold);
+    p.node_k = j.value("node_k", p.node_k);
+    if (p.free_threshold < 0 || p.free_threshold > 254 || !(p.node_k >= 0) || p.node_k > 10)
+        throw std::invalid_argument("road model parameters out of range");
     if (!(p.input_scale > 0) || p.input_scale > 8 || !(p.threshold >= 0 && p.threshold <= 1) || !(p.road_width_px >= 0) ||
         !std::isfinite(p.road_width_px) || !(p.positive_px > 0) || !(p.ignore_px >= p.positive_px) || !std::isfinite(p.ignore_px))
         throw std::invalid_argument("road model parameters out of range");
@@ -156,23 +173,111 @@ RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const Roa
     osm::FromMaskOptions fo = o.from_mask;
     fo.destinations = o.destinations;
     if (fo.road_width_px <= 0 && model.params.road_width_px > 0) fo.road_width_px = model.params.road_width_px / model.params.input_scale;
+    if (model.params.node_k > 0) fo.node_k = model.params.node_k;
+    if (model.params.free_space_width && fo.free_space.empty()) {
+        cv::Mat grey;
+        if (image.channels() == 1) grey = image;
+        else cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+        fo.free_space = grey > model.params.free_threshold;
+    }
     r.sam = osm::sam_from_mask(bin, fo, &r.stats);
     return r;
 }
 
-cv::Mat road_target(const Sam& sam, cv::Size size, double positive_px, double ignore_px) {
+std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam& sam) {
+    std::map<NodeId, std::size_t> index;
+    std::vector<NodeId> nodes;
+    for (NodeId v : sam.nodes()) {
+        index[v] = nodes.size();
+        nodes.push_back(v);
+    }
+    const std::size_t n = nodes.size();
+    std::vector<std::size_t> parent(n);
+    std::iota(parent.begin(), parent.end(), std::size_t{0});
+    auto find = [&](std::size_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (EdgeId e : sam.edges()) {
+        const int bi = sam.edge(e).behaviour;
+        const std::string& b = sam.behaviours().contains(bi) ? sam.behaviours().name(bi) : std::string();
+        if (b.find("left") != std::string::npos || b.find("right") != std::string::npos) {
+            const std::size_t a = find(index[sam.source(e)]), c = find(index[sam.target(e)]);
+            if (a != c) parent[std::max(a, c)] = std::min(a, c);
+        }
+    }
+    auto pos = [&](std::size_t i) { return cv::Point2d(sam.node(nodes[i]).x, sam.node(nodes[i]).y); };
+    // Least squares over the arms' outgoing edge lines: sum (I - d d^T) (c - p) = 0.
+    std::vector<cv::Matx22d> A(n, cv::Matx22d::zeros());
+    std::vector<cv::Vec2d> rhs(n, cv::Vec2d(0, 0)), mean(n, cv::Vec2d(0, 0));
+    std::vector<int> members(n, 0), lines(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t r = find(i);
+        mean[r] += cv::Vec2d(pos(i).x, pos(i).y);
+        ++members[r];
+    }
+    for (EdgeId e : sam.edges()) {
+        const std::size_t s = index[sam.source(e)], t = index[sam.target(e)];
+        for (auto [a, b] : {std::pair{s, t}, std::pair{t, s}}) {
+            const std::size_t r = find(a);
+            if (r == find(b) || members[r] < 2) continue;
+            cv::Point2d d = pos(b) - pos(a);
+            const double len = std::hypot(d.x, d.y);
+            if (len <= 0) continue;
+            d *= 1.0 / len;
+            const cv::Matx22d P(1 - d.x * d.x, -d.x * d.y, -d.x * d.y, 1 - d.y * d.y);
+            A[r] += P;
+            rhs[r] += P * cv::Vec2d(pos(a).x, pos(a).y);
+            ++lines[r];
+        }
+    }
+    std::vector<cv::Point2d> centre(n);
+    for (std::size_t r = 0; r < n; ++r) {
+        if (find(r) != r) continue;
+        const cv::Vec2d m = mean[r] * (1.0 / members[r]);
+        centre[r] = {m[0], m[1]};
+        if (members[r] < 2 || lines[r] < 2) continue;
+        double spread = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            if (find(i) == r) spread = std::max(spread, std::hypot(pos(i).x - m[0], pos(i).y - m[1]));
+        const cv::Matx22d& M = A[r];
+        const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+        if (std::abs(det) < 1e-6 * lines[r] * lines[r]) continue;  // parallel arms (a straight pass)
+        const cv::Vec2d c = M.inv() * rhs[r];
+        if (std::hypot(c[0] - m[0], c[1] - m[1]) <= 2.0 * spread) centre[r] = {c[0], c[1]};
+    }
+    std::vector<std::pair<cv::Point2d, cv::Point2d>> out;
+    std::set<std::pair<std::size_t, std::size_t>> seen;
+    for (EdgeId e : sam.edges()) {
+        std::size_t a = find(index[sam.source(e)]), b = find(index[sam.target(e)]);
+        if (a == b) continue;
+        if (a > b) std::swap(a, b);
+        if (seen.insert({a, b}).second) out.emplace_back(centre[a], centre[b]);
+    }
+    return out;
+}
+
+cv::Mat road_target(const Sam& sam, cv::Size size, double positive_px, double ignore_px, bool centre_lines) {
     cv::Mat t(size, CV_32F, cv::Scalar(0));
     constexpr int shift = 4;
-    auto pt = [&](NodeId v) {
-        const auto& n = sam.node(v);
-        return cv::Point(static_cast<int>(std::lround(n.x * (1 << shift))), static_cast<int>(std::lround(n.y * (1 << shift))));
+    auto pt = [&](cv::Point2d p) {
+        return cv::Point(static_cast<int>(std::lround(p.x * (1 << shift))), static_cast<int>(std::lround(p.y * (1 << shift))));
     };
+    std::vector<std::pair<cv::Point2d, cv::Point2d>> segments;
+    if (centre_lines) {
+        segments = centre_line_segments(sam);
+    } else {
+        for (EdgeId e : sam.edges()) {
+            const auto& s = sam.node(sam.source(e));
+            const auto& d = sam.node(sam.target(e));
+            segments.emplace_back(cv::Point2d(s.x, s.y), cv::Point2d(d.x, d.y));
+        }
+    }
     const int wi = std::max(1, static_cast<int>(std::lround(2 * ignore_px + 1)));
     const int wp = std::max(1, static_cast<int>(std::lround(2 * positive_px + 1)));
     for (int pass = 0; pass < 2; ++pass)
-        for (EdgeId e : sam.edges())
-            cv::line(t, pt(sam.source(e)), pt(sam.target(e)), cv::Scalar(pass == 0 ? 0.5 : 1.0), pass == 0 ? wi : wp,
-                     cv::LINE_8, shift);
+        for (const auto& [a, b] : segments)
+            cv::line(t, pt(a), pt(b), cv::Scalar(pass == 0 ? 0.5 : 1.0), pass == 0 ? wi : wp, cv::LINE_8, shift);
     return t;
 }
 

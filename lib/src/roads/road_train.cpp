@@ -32,7 +32,7 @@ Prepared prepare(const io::AnnotatedMap& m, const RoadModelParams& p) {
         io::scale_positions(sam, p.input_scale, img.size());
     }
     out.image = img;
-    out.target = road_target(sam, img.size(), p.positive_px, p.ignore_px);
+    out.target = road_target(sam, img.size(), p.positive_px, p.ignore_px, p.centre_lines);
     return out;
 }
 
@@ -143,7 +143,7 @@ RoadValidation validate_road_model(RoadModel& model, const std::vector<io::Annot
     for (const auto& m : maps) {
         v.maps.push_back(m.name);
         const cv::Mat prob = road_probability(m.image, model);
-        const cv::Mat t = road_target(m.sam, m.image.size(), model.params.positive_px, model.params.ignore_px);
+        const cv::Mat t = road_target(m.sam, m.image.size(), model.params.positive_px, model.params.ignore_px, model.params.centre_lines);
         for (int r = 0; r < prob.rows; ++r)
             for (int c = 0; c < prob.cols; ++c) {
                 const float tv = t.at<float>(r, c);

@@ -64,6 +64,20 @@ struct FromMaskOptions {
     // span. Empty: every dead end and exit is a destination.
     std::vector<cv::Point2d> destinations;
     double destination_snap_px = -1.0;  // < 0 = auto: 4 x the road width
+    // The map's free space (CV_8U, the mask's size, non-zero = free), or empty. Given, the arm
+    // offsets come from the width of the free space around each road instead of the mask's:
+    // for a mask that marks centre lines at a fixed width (a floor-plan's corridors, a
+    // sketch's streets), the corridor between the walls is what the reference's rule
+    // measures. Each road's width is 2 x the median (over its line) of the free-space
+    // distance transform's local maximum within the mask's road width; a cluster takes the
+    // upper median of its arms' widths (a door's stem into a wide room does not set a
+    // junction's offset).
+    cv::Mat free_space;
+    // With free_space: a destination too far from every road to snap is joined by a spur to
+    // the road point that a walk through the free space from it reaches first, within this
+    // many pixels (a room's destination through its door to the corridor). < 0 = auto: 25 x
+    // the road width; 0 = never.
+    double destination_spur_px = -1.0;
 
     // false with a message when a value is out of range.
     bool is_valid(std::string* error) const;
@@ -71,12 +85,14 @@ struct FromMaskOptions {
 
 struct FromMaskStats {
     double road_width_px = 0.0;  // the width used (given or estimated)
+    double arm_width_px = 0.0;   // median arm width the offsets came from (free space, or the mask)
     std::size_t road_pixels = 0, skeleton_pixels = 0;
     std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
     std::size_t merged_crossroads = 0;  // junction pairs merged into one crossroad (merge_collinear_k)
     // Destinations given (FromMaskOptions::destinations): snapped to a road end / cut into a
     // road / farther than the snap distance from any road (left out of the SAM).
     std::size_t destinations_at_ends = 0, destinations_on_roads = 0, destinations_unsnapped = 0;
+    std::size_t destinations_by_spur = 0;  // joined by a spur through the free space (FromMaskOptions::free_space)
     std::size_t pruned_roads = 0;  // roads pruned because they lead to no destination
     std::size_t junctions = 0, corners = 0, dead_ends = 0, exits = 0;
     SamBuildStats build;

@@ -47,6 +47,15 @@ struct RoadModelParams {
     double road_width_px = 0.0;  // road width for from-mask at the model's scale; 0 = estimate
     double positive_px = 3.0;    // training: pixels within this of an annotated edge are road
     double ignore_px = 6.0;      // ... and between positive_px and this, not scored
+    // Training: the target is the network of junction centres (each cluster of changepoints
+    // joined by turns collapsed to its centre), not the SAM's own edges: the centre lines of
+    // a floor-plan's corridors or a sketch's streets, whose clusters span a corridor's width.
+    bool centre_lines = false;
+    // Reading: arm offsets from the width of the map's free space (pixels brighter than
+    // free_threshold) around each road, not from the mask (osm::FromMaskOptions::free_space).
+    bool free_space_width = false;
+    int free_threshold = 128;
+    double node_k = 0.0;  // from-mask's node_k; 0 = its default
     nlohmann::json to_json() const;
     static RoadModelParams from_json(const nlohmann::json& j);
 };
@@ -87,6 +96,13 @@ RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const Roa
 
 // The training target of an annotated map: 1 within positive_px of an edge, 0.5 (not scored)
 // up to ignore_px, 0 elsewhere (CV_32F, the map's size).
-cv::Mat road_target(const Sam& sam, cv::Size size, double positive_px, double ignore_px);
+// With centre_lines, the edges between cluster centres instead (centre_lines below).
+cv::Mat road_target(const Sam& sam, cv::Size size, double positive_px, double ignore_px, bool centre_lines = false);
+
+// The SAM's junction network: each cluster (changepoints joined by turn-left / turn-right
+// edges) collapsed to its centre, the point nearest (least squares) to the lines of its arms'
+// edges that leave the cluster (their mean when those are parallel or the point lies far
+// off); the segments are the edges between clusters, once per pair.
+std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam& sam);
 
 }  // namespace sam::roads
