@@ -36,6 +36,17 @@ TEST(ImageTest, DecodesPngJpegAndDropsAlpha) {
     EXPECT_EQ(j.rows, 40);
 }
 
+// A transparent background is paper (white), not black ink; opaque pixels keep their colour.
+TEST(ImageTest, TransparencyIsCompositedOverWhite) {
+    cv::Mat rgba(10, 10, CV_8UC4, cv::Scalar(0, 0, 0, 0));            // fully transparent black
+    rgba.at<cv::Vec4b>(5, 5) = cv::Vec4b(10, 20, 30, 255);             // an opaque ink pixel
+    rgba.at<cv::Vec4b>(2, 2) = cv::Vec4b(0, 0, 0, 128);                // half transparent black
+    const cv::Mat a = io::decode_image(encode(rgba, ".png"), "a.png");
+    EXPECT_EQ(a.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(a.at<cv::Vec3b>(5, 5), cv::Vec3b(10, 20, 30));
+    EXPECT_NEAR(a.at<cv::Vec3b>(2, 2)[0], 127, 1);
+}
+
 TEST(ImageTest, TruncatedAndForeignFilesAreFormatErrors) {
     auto png = encode(sample(3), ".png");
     png.resize(png.size() / 2);

@@ -253,7 +253,20 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     switch (img.channels()) {
         case 1: cv::cvtColor(img, out, cv::COLOR_GRAY2BGR); break;
         case 3: out = img; break;
-        case 4: cv::cvtColor(img, out, cv::COLOR_BGRA2BGR); break;
+        case 4: {
+            // Transparency is paper: composited over white (a CAD export's transparent
+            // background would otherwise read as black ink).
+            out.create(img.rows, img.cols, CV_8UC3);
+            for (int y = 0; y < img.rows; ++y) {
+                const auto* p = img.ptr<cv::Vec4b>(y);
+                auto* q = out.ptr<cv::Vec3b>(y);
+                for (int x = 0; x < img.cols; ++x) {
+                    const int a = p[x][3];
+                    for (int c = 0; c < 3; ++c) q[x][c] = static_cast<uchar>((p[x][c] * a + 255 * (255 - a) + 127) / 255);
+                }
+            }
+            break;
+        }
         default: throw FormatError(name, 0, "image has " + std::to_string(img.channels()) + " channels");
     }
     return out;
