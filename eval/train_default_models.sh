@@ -1,5 +1,5 @@
 #!/bin/sh
-# Trains the bundled default networks (models/<type>_{node,edge}.pt, satellite_road.pt) from scratch, with the
+# Trains the bundled default networks (models/<type>_{node,edge}.pt, satellite_road.pt, floorplan_road.pt) from scratch, with the
 # split that eval/Makefile's Table I validates on, and writes them into OUT (default
 # out/models; copy them into models/ to ship them). Run from the repository root after building.
 #   sh eval/train_default_models.sh [OUT]
@@ -122,4 +122,12 @@ if [ -d "${AERIAL:-../shared/data/aerial-roads}/cil2016" ]; then
 else
     echo "train_default_models: no aerial road data: satellite_road.pt not trained" >&2
 fi
+# The floor-plan road model (floorplan_road.pt: sam-read --type floorplan reads the whole plan
+# through it): the corridor centre lines of the 80 floor-plan training maps (clusters collapsed,
+# --centre-lines), arm offsets from the free space's width and node_k 0.875 when reading; threshold
+# 0.3 checked by whole-read (C) F1 on floorplan-val (.758 at 0.2, .831 at 0.3, .810 at 0.4).
+# Reproducible to the byte (one thread). The card's licence etc.: models/cards/floorplan_road.json.
+"$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --centre-lines --free-space-width \
+    --node-k 0.875 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" -o "$OUT/floorplan_road.pt" --overwrite \
+    2> "$OUT/floorplan_road.pt.log"
 grep -h "validation\|trained in" "$OUT"/*.log >&2
