@@ -110,7 +110,7 @@ TEST(SamReadScale, PxPerMetreKeepsTheReadAcrossSixteenfold) {
                 const auto rr = test::run_tool("sam-read", "--type floorplan --threads 2 -q " + args + " --destinations " + gt_file.string() + " " +
                                                                png.string() + " -o " + out + " " + extra);
                 EXPECT_EQ(rr.rc, 0) << name << " " << extra << ": " << rr.err;
-                if (rr.rc != 0) return eval::TaskCounts{};  // counted as a failure above; the other maps go on
+                if (rr.rc != 0) return eval::evaluate(Sam{}, gt, eo).counts;  // a failed read finds nothing; the others go on
                 return eval::evaluate(io::read_graphml(out), gt, eo).counts;
             };
             with_ppm[f].counts += read("--px-per-metre " + number(ppm * f), (dir / (name + ".ppm.graphml")).string());
