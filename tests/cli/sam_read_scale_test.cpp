@@ -8,8 +8,15 @@
 // with SAM_SCALE_TEST_MAPS=N (maps from seed 200000) and SAM_SCALE_TEST_REPORT=FILE (a table of
 // (A) and (C) per factor, with the reads as given beside them); SAM_SCALE_TEST_ERRORS=0.8,1.25
 // also reads the maps at their own size with --px-per-metre off by those factors (how well an
-// estimate of the scale would have to do); SAM_SCALE_TEST_ARGS adds sam-read options (e.g.
-// "--road-model none": the node and edge networks).
+// estimate of the scale would have to do); SAM_SCALE_TEST_ARGS sets extra sam-read options
+// (default "--road-model none": the node and edge networks).
+//
+// The test reads through the networks, not the floor-plan road model that --type floorplan
+// uses by default: measured on these 3 maps, the road read holds up when a map is shrunk to the
+// native scale ((A) F1 .845 at 1x, .820 at 2x and 4x) but not when it is enlarged (.698 at 0.5x,
+// .373 at 0.25x, where the 7.4 px/m map enlarged 5x gives no road at all): the blurred walls of
+// an enlarged map are neither the centre-line network's input nor dark enough for the free
+// space. A known limit of the road read (eval/README.md), not of --px-per-metre.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -67,7 +74,7 @@ TEST(SamReadScale, PxPerMetreKeepsTheReadAcrossSixteenfold) {
     const int first = env_int("SAM_SCALE_TEST_SEED", 200000);
     const bool as_given = env_int("SAM_SCALE_TEST_AS_GIVEN", 0) != 0;
     const char* report = std::getenv("SAM_SCALE_TEST_REPORT");
-    const std::string args = std::getenv("SAM_SCALE_TEST_ARGS") ? std::getenv("SAM_SCALE_TEST_ARGS") : "";
+    const std::string args = std::getenv("SAM_SCALE_TEST_ARGS") ? std::getenv("SAM_SCALE_TEST_ARGS") : "--road-model none";
     std::vector<double> errors;
     if (const char* e = std::getenv("SAM_SCALE_TEST_ERRORS")) {
         std::stringstream list(e);

@@ -158,8 +158,10 @@ TEST(EdgeTrain, TinyTrainAndPredictFindsTheJunction) {
     const std::string base = tool + " --nodes-from " + d + "/gt.graphml --edge-model " + d + "/edge.pt " + d + "/map.png";
     ASSERT_EQ(WEXITSTATUS(std::system((base + " -o " + d + "/drawn.graphml --draw " + d + "/drawn.png 2>/dev/null").c_str())), 0);
     const cv::Mat picture = io::read_image(d + "/drawn.png");
-    EXPECT_EQ(picture.cols, m.image.cols);
-    EXPECT_EQ(picture.rows, m.image.rows);
+    // The map at its own size; a small map's legend goes into a margin right of it or below.
+    EXPECT_GE(picture.cols, m.image.cols);
+    EXPECT_GE(picture.rows, m.image.rows);
+    EXPECT_TRUE(picture.cols == m.image.cols || picture.rows == m.image.rows);
     EXPECT_EQ(io::read_graphml(d + "/drawn.graphml").num_edges(), out.num_edges());
     EXPECT_EQ(WEXITSTATUS(std::system((base + " -o " + d + "/bad.graphml --draw " + d + "/bad.jpg 2>/dev/null").c_str())), 2);
     EXPECT_FALSE(fs::exists(dir / "bad.graphml"));
