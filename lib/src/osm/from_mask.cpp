@@ -373,29 +373,33 @@ void cut_road(RoadNetwork& net, std::size_t r_index, std::size_t seg, const GeoP
 // the walk, so a room's destination reaches its corridor through the door.
 bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, const cv::Point2d& d, double limit,
                                    std::size_t& road, std::size_t& seg, cv::Point& hit) {
-    const int W = free.cols, H = free.rows;
-    cv::Mat label(H, W, CV_32S, cv::Scalar(-1));
+    // The walk moves at most one pixel a step, so it stays in the square of side 2 x limit
+    // around its start: the roads are drawn and the walk kept there only (window coordinates).
+    const cv::Point start(std::clamp(static_cast<int>(std::lround(d.x)), 0, free.cols - 1),
+                          std::clamp(static_cast<int>(std::lround(d.y)), 0, free.rows - 1));
+    const int reach = static_cast<int>(std::ceil(limit)) + 1;
+    const cv::Rect window = cv::Rect(start.x - reach, start.y - reach, 2 * reach + 1, 2 * reach + 1) & cv::Rect(0, 0, free.cols, free.rows);
+    const cv::Mat area = free(window);
+    cv::Mat label(window.size(), CV_32S, cv::Scalar(-1));
     std::vector<std::pair<std::size_t, std::size_t>> ids;
+    auto local = [&](const GeoPoint& p) {
+        return cv::Point(static_cast<int>(std::lround(p.px)) - window.x, static_cast<int>(std::lround(p.py)) - window.y);
+    };
     for (std::size_t r = 0; r < net.roads.size(); ++r)
         for (std::size_t i = 0; i + 1 < net.roads[r].line.size(); ++i) {
-            const auto& a = net.roads[r].line[i];
-            const auto& b = net.roads[r].line[i + 1];
-            cv::line(label, cv::Point(static_cast<int>(std::lround(a.px)), static_cast<int>(std::lround(a.py))),
-                     cv::Point(static_cast<int>(std::lround(b.px)), static_cast<int>(std::lround(b.py))),
-                     cv::Scalar(static_cast<int>(ids.size())), 3);
+            cv::line(label, local(net.roads[r].line[i]), local(net.roads[r].line[i + 1]), cv::Scalar(static_cast<int>(ids.size())), 3);
             ids.emplace_back(r, i);
         }
-    const cv::Point start(std::clamp(static_cast<int>(std::lround(d.x)), 0, W - 1), std::clamp(static_cast<int>(std::lround(d.y)), 0, H - 1));
-    cv::Mat depth(H, W, CV_32S, cv::Scalar(-1));
-    std::vector<cv::Point> frontier{start}, next;
-    depth.at<int>(start) = 0;
+    cv::Mat seen(window.size(), CV_8U, cv::Scalar(0));
+    std::vector<cv::Point> frontier{start - window.tl()}, next;
+    seen.at<uchar>(frontier.front()) = 1;
     for (int step = 0; !frontier.empty() && step <= limit; ++step) {
         for (const cv::Point& q : frontier) {
             const int id = label.at<int>(q);
             if (id >= 0) {
                 road = ids[static_cast<std::size_t>(id)].first;
                 seg = ids[static_cast<std::size_t>(id)].second;
-                hit = q;
+                hit = q + window.tl();
                 return true;
             }
         }
@@ -404,9 +408,9 @@ bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, 
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const cv::Point n(q.x + dx, q.y + dy);
-                    if (n.x < 0 || n.y < 0 || n.x >= W || n.y >= H || depth.at<int>(n) >= 0) continue;
-                    if (!free.at<uchar>(n) && label.at<int>(n) < 0) continue;
-                    depth.at<int>(n) = step + 1;
+                    if (n.x < 0 || n.y < 0 || n.x >= area.cols || n.y >= area.rows || seen.at<uchar>(n)) continue;
+                    if (!area.at<uchar>(n) && label.at<int>(n) < 0) continue;
+                    seen.at<uchar>(n) = 1;
                     next.push_back(n);
                 }
         std::swap(frontier, next);
