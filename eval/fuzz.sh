@@ -14,7 +14,8 @@ The corpora grow across runs (eval/out/fuzz/<target>/corpus); delete eval/out/fu
 
 TARGET: run only these (names as in the table, e.g. graphml osm_pbf); default all.
 Environment: SAM_SYNTH (a sam-synth binary for seeds; default build/tools/sam-synth/sam-synth,
-skipped when absent), FUZZ_JOBS (targets run at once, default 2).
+skipped when absent), FUZZ_JOBS (targets run at once, default 2),
+SAM_BUILD_LOCK (lock file held while building, default /tmp/sam-build.lock).
 Exit: 0 when no target found anything, 1 otherwise, 2 on usage errors.
 Goal (issue 16): >= 10 million executions in total, 0 crashes, 0 leaks, 0 timeouts. The
 default is sized from the rates measured on a busy 2-core machine (eval/README.md, Fuzzing):
@@ -41,11 +42,17 @@ for t in "${targets[@]}"; do
 done
 
 # ------------------------------------------------------------------ build
-if [ ! -f "$build/build.ninja" ]; then
-  CC=clang CXX=clang++ nice cmake -S "$root" -B "$build" -G Ninja -DSAM_WITH_TORCH=OFF -DSAM_BUILD_TESTS=OFF \
-    -DSAM_FUZZ=ON >&2
-fi
-nice ninja -C "$build" fuzz >&2
+# Under a lock file that other builds on the machine can take too (SAM_BUILD_LOCK): a build
+# racing an edit or another build can leave objects that ninja later takes for current.
+lock=${SAM_BUILD_LOCK:-/tmp/sam-build.lock}
+(
+  flock 9
+  if [ ! -f "$build/build.ninja" ]; then
+    CC=clang CXX=clang++ nice cmake -S "$root" -B "$build" -G Ninja -DSAM_WITH_TORCH=OFF -DSAM_BUILD_TESTS=OFF \
+      -DSAM_FUZZ=ON >&2
+  fi
+  nice ninja -C "$build" fuzz >&2
+) 9>"$lock"
 
 # ------------------------------------------------------------------ seeds
 seeds=$work/seeds
