@@ -76,12 +76,34 @@ std::int32_t le32(const unsigned char* p) {
 }
 
 // Width and height from the header, where the format makes that cheap: PNG's IHDR, JPEG's
-// start-of-frame marker, BMP's info header. Other formats are bounded by OpenCV's own check.
+// start-of-frame marker, BMP's info header, a classic TIFF's first IFD. Other formats (WebP,
+// PNM, BigTIFF) are bounded after decoding (and by OpenCV's own 1 Gpx check).
 std::optional<ImageSize> header_size(const std::vector<unsigned char>& b, Format f) {
     if (f == Format::png && b.size() >= 24)
         return ImageSize{static_cast<int>(std::min<std::uint32_t>(be32(&b[16]), 0x7fffffff)),
                          static_cast<int>(std::min<std::uint32_t>(be32(&b[20]), 0x7fffffff))};
     if (f == Format::bmp && b.size() >= 26) return ImageSize{std::abs(le32(&b[18])), std::abs(le32(&b[22]))};
+    if (f == Format::tiff && b.size() >= 8) {
+        // The first page's ImageWidth (256) and ImageLength (257) tags. OpenCV reads its own
+        // limit (OPENCV_IO_MAX_IMAGE_PIXELS) once, before main, so it is 1 Gpx whatever we set.
+        const bool le = b[0] == 'I';
+        auto u16 = [&](std::size_t o) { return le ? std::uint32_t(b[o] | (b[o + 1] << 8)) : std::uint32_t((b[o] << 8) | b[o + 1]); };
+        auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
+        const std::size_t ifd = u32(4);
+        if (ifd + 2 > b.size()) return std::nullopt;
+        std::uint32_t width = 0, height = 0;
+        const std::size_t entries = u16(ifd);
+        for (std::size_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= b.size(); ++e) {
+            const std::size_t at = ifd + 2 + 12 * e;
+            const std::uint32_t tag = u16(at), type = u16(at + 2);
+            const std::uint32_t value = type == 3 ? u16(at + 8) : type == 4 ? u32(at + 8) : 0;
+            if (tag == 256) width = value;
+            if (tag == 257) height = value;
+        }
+        if (width == 0 || height == 0) return std::nullopt;  // OpenCV's decoder says what is wrong
+        return ImageSize{static_cast<int>(std::min<std::uint32_t>(width, 0x7fffffff)),
+                         static_cast<int>(std::min<std::uint32_t>(height, 0x7fffffff))};
+    }
     if (f == Format::jpeg) {
         std::size_t i = 2;
         while (i + 4 <= b.size()) {
@@ -187,6 +209,55 @@ bool reports_corruption(const std::string& text) {
     return false;
 }
 
+// The EXIF orientation (tag 0x0112) of a JPEG's APP1 segment: 1 (upright, also when there is
+// none) to 8. imdecode with IMREAD_UNCHANGED leaves the pixels as stored (OpenCV 4.6).
+int jpeg_orientation(const std::vector<unsigned char>& b) {
+    std::size_t i = 2;
+    while (i + 4 <= b.size() && b[i] == 0xFF) {
+        const unsigned char m = b[i + 1];
+        if (m == 0xDA || m == 0xD9) break;  // start of scan: no metadata after it
+        const std::size_t len = be16(&b[i + 2]);
+        if (len < 2 || i + 2 + len > b.size()) break;
+        if (m == 0xE1 && len >= 16 && std::memcmp(&b[i + 4], "Exif\0\0", 6) == 0) {
+            const unsigned char* t = &b[i + 10];  // the TIFF header
+            const std::size_t n = len - 8;
+            const bool le = t[0] == 'I' && t[1] == 'I';
+            if (!le && !(t[0] == 'M' && t[1] == 'M')) return 1;
+            auto u16 = [&](std::size_t o) { return le ? std::uint32_t(t[o] | (t[o + 1] << 8)) : std::uint32_t((t[o] << 8) | t[o + 1]); };
+            auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
+            const std::size_t ifd = u32(4);
+            if (ifd + 2 > n) return 1;
+            const std::size_t entries = u16(ifd);
+            for (std::size_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= n; ++e) {
+                const std::size_t at = ifd + 2 + 12 * e;
+                if (u16(at) == 0x0112 && u16(at + 2) == 3) {
+                    const int v = static_cast<int>(u16(at + 8));
+                    return v >= 1 && v <= 8 ? v : 1;
+                }
+            }
+            return 1;
+        }
+        i += 2 + len;
+    }
+    return 1;
+}
+
+// The pixels as a viewer shows them: EXIF orientation 2-8 applied (OpenCV's own ExifTransform).
+void apply_orientation(cv::Mat& img, int orientation) {
+    cv::Mat t;
+    switch (orientation) {
+        case 2: cv::flip(img, t, 1); break;
+        case 3: cv::flip(img, t, -1); break;
+        case 4: cv::flip(img, t, 0); break;
+        case 5: cv::transpose(img, t); break;
+        case 6: cv::transpose(img, t), cv::flip(t, t, 1); break;
+        case 7: cv::transpose(img, t), cv::flip(t, t, -1); break;
+        case 8: cv::transpose(img, t), cv::flip(t, t, 0); break;
+        default: return;
+    }
+    img = t;
+}
+
 }  // namespace
 
 std::size_t max_image_pixels() {
@@ -216,8 +287,9 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
         if (pixels > double(limit))
             throw over_limit(std::to_string(size->width) + " x " + std::to_string(size->height) + " pixels (" + megapixels(pixels) + " Mpx)");
     }
-    // OpenCV bounds the formats without a header check above (TIFF, WebP, PNM) by this
-    // variable, read once on its first decode.
+    // OpenCV 4.6 reads this variable once, at its static initialisation (before main), so
+    // this reaches it only in a child process; the header checks above and the check after
+    // decoding are what bound a map here.
     ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(limit).c_str(), 0);
     cv::Mat img;
     std::string decoder;
@@ -243,6 +315,11 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt " + format_name(f) + " image data: " + decoder_lines(decoder));
     if (double(img.cols) * double(img.rows) > double(limit))
         throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
+    if (f == Format::jpeg) apply_orientation(img, jpeg_orientation(bytes));
+    return to_map_pixels(img, name);
+}
+
+cv::Mat to_map_pixels(cv::Mat img, const std::string& name) {
     if (img.depth() != CV_8U) {
         cv::Mat tmp;
         double scale = img.depth() == CV_16U ? 1.0 / 257.0 : 1.0;
@@ -253,6 +330,13 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     switch (img.channels()) {
         case 1: cv::cvtColor(img, out, cv::COLOR_GRAY2BGR); break;
         case 3: out = img; break;
+        case 2: {
+            // Grey + alpha (OpenCV's PNG decoder expands it to BGRA itself; GDAL gives two bands).
+            cv::Mat bgra(img.rows, img.cols, CV_8UC4);
+            const int from_to[] = {0, 0, 0, 1, 0, 2, 1, 3};
+            cv::mixChannels(&img, 1, &bgra, 1, from_to, 4);
+            return to_map_pixels(bgra, name);
+        }
         case 4: {
             // Transparency is paper: composited over white (a CAD export's transparent
             // background would otherwise read as black ink).

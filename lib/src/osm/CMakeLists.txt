@@ -5,6 +5,6 @@ find_package(GDAL CONFIG REQUIRED)
 # need them too.
 set_target_properties(Osmium::Osmium GDAL::GDAL PROPERTIES IMPORTED_GLOBAL TRUE)
 
-add_library(sam_osm geo.cpp reader.cpp network.cpp build.cpp export.cpp from_mask.cpp destinations.cpp)
+add_library(sam_osm geo.cpp reader.cpp network.cpp build.cpp export.cpp from_mask.cpp destinations.cpp raster.cpp)
 target_include_directories(sam_osm PUBLIC ${SAM_INCLUDE_DIR})
 target_link_libraries(sam_osm PUBLIC sam_graph sam_io PRIVATE GDAL::GDAL Osmium::Osmium nlohmann_json::nlohmann_json)

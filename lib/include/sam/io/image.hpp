@@ -22,10 +22,17 @@ struct ImageSize {
 inline constexpr std::size_t default_max_image_pixels = 100'000'000;
 std::size_t max_image_pixels();
 
-// Decodes an image as 8-bit BGR (alpha dropped, grey expanded). "-" = stdin.
+// Decodes an image as 8-bit BGR (alpha composited over white, grey expanded, 16 bit scaled to
+// 8, palette expanded, a JPEG's EXIF orientation applied so that the map is upright as a
+// viewer shows it). A TIFF's first page only (sam/osm/raster.hpp reads the others, PDF and
+// GeoTIFF georeferencing). "-" = stdin.
 // Throws IoError (missing/unreadable) or FormatError (unknown format, truncated, undecodable).
 cv::Mat read_image(const std::string& path);
 cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string& name);
+
+// Decoded pixels (8 or 16 bit; 1 grey, 2 grey+alpha, 3 BGR or 4 BGRA channels) as a map's 8-bit
+// BGR, as decode_image gives them; FormatError naming name for another channel count.
+cv::Mat to_map_pixels(cv::Mat pixels, const std::string& name);
 
 // Width and height from the file header alone where the format allows (PNG, JPEG), else by
 // decoding.

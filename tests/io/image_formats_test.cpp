@@ -1,0 +1,319 @@
+// The inputs archives really hold (issue 12 part 2): 16-bit, palette, grey+alpha and 1-bit
+// images, EXIF-rotated JPEGs, multi-page TIFF and PDF, GeoTIFF georeferencing. Every input is
+// made here (OpenCV, GDAL, a PDF written by hand): no downloaded files.
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <ogr_spatialref.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sam/error.hpp"
+#include "sam/io/file.hpp"
+#include "sam/io/image.hpp"
+#include "sam/osm/raster.hpp"
+#include "test_util.hpp"
+
+namespace sam {
+namespace {
+
+std::vector<unsigned char> encode(const cv::Mat& m, const char* ext, const std::vector<int>& params = {}) {
+    std::vector<unsigned char> buf;
+    EXPECT_TRUE(cv::imencode(ext, m, buf, params));
+    return buf;
+}
+
+std::string message_of(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+// A GDAL in-memory raster of Byte bands, written by the named driver (PNG, GTiff) to path.
+void gdal_write(const std::string& driver, const std::string& path, const std::vector<cv::Mat>& bands,
+                const std::vector<std::string>& options = {}, GDALColorTable* table = nullptr,
+                const double* geotransform = nullptr, int epsg = 0) {
+    GDALAllRegister();
+    GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+    ASSERT_NE(mem, nullptr);
+    std::unique_ptr<GDALDataset> ds(mem->Create("", bands[0].cols, bands[0].rows, static_cast<int>(bands.size()), GDT_Byte, nullptr));
+    for (std::size_t b = 0; b < bands.size(); ++b) {
+        cv::Mat m = bands[b].clone();
+        ASSERT_EQ(ds->GetRasterBand(int(b) + 1)->RasterIO(GF_Write, 0, 0, m.cols, m.rows, m.data, m.cols, m.rows, GDT_Byte, 0, 0),
+                  CE_None);
+    }
+    if (table) {
+        ds->GetRasterBand(1)->SetColorTable(table);
+        ds->GetRasterBand(1)->SetColorInterpretation(GCI_PaletteIndex);
+    }
+    if (bands.size() == 2) ds->GetRasterBand(2)->SetColorInterpretation(GCI_AlphaBand);
+    if (geotransform) ds->SetGeoTransform(const_cast<double*>(geotransform));
+    if (epsg) {
+        OGRSpatialReference srs;
+        srs.importFromEPSG(epsg);
+        ds->SetSpatialRef(&srs);
+    }
+    std::vector<const char*> opts;
+    for (const auto& o : options) opts.push_back(o.c_str());
+    opts.push_back(nullptr);
+    GDALDriver* out = GetGDALDriverManager()->GetDriverByName(driver.c_str());
+    ASSERT_NE(out, nullptr);
+    std::unique_ptr<GDALDataset> copy(out->CreateCopy(path.c_str(), ds.get(), FALSE, const_cast<char**>(opts.data()), nullptr, nullptr));
+    ASSERT_NE(copy, nullptr) << CPLGetLastErrorMsg();
+}
+
+// A half-black, half-white grey image: the left half ink.
+cv::Mat left_ink(int w = 64, int h = 48) {
+    cv::Mat m(h, w, CV_8UC1, cv::Scalar(255));
+    m(cv::Rect(0, 0, w / 2, h)).setTo(0);
+    return m;
+}
+
+TEST(ImageFormats, SixteenBitPngAndTiffAreScaledTo8Bit) {
+    cv::Mat grey(40, 50, CV_16UC1);
+    for (int y = 0; y < grey.rows; ++y)
+        for (int x = 0; x < grey.cols; ++x) grey.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(257 * ((x * 5) % 256));
+    cv::Mat bgr(40, 50, CV_16UC3, cv::Scalar(0, 257 * 128, 65535));
+    for (const char* ext : {".png", ".tif"}) {
+        const cv::Mat g = io::decode_image(encode(grey, ext), std::string("g") + ext);
+        ASSERT_EQ(g.type(), CV_8UC3) << ext;
+        EXPECT_EQ(g.at<cv::Vec3b>(3, 7), cv::Vec3b(35, 35, 35)) << ext;
+        const cv::Mat c = io::decode_image(encode(bgr, ext), std::string("c") + ext);
+        ASSERT_EQ(c.type(), CV_8UC3) << ext;
+        EXPECT_EQ(c.at<cv::Vec3b>(5, 5), cv::Vec3b(0, 128, 255)) << ext;
+    }
+}
+
+TEST(ImageFormats, PaletteAndGreyAlphaPngs) {
+    const auto dir = test::scratch_dir("image_formats_png");
+    // Palette: index 0 = red ink, 1 = paper; written by GDAL's PNG driver as a PLTE image.
+    cv::Mat index = left_ink() / 255;  // 0 left, 1 right
+    GDALColorTable table;
+    const GDALColorEntry red{200, 10, 20, 255}, paper{250, 250, 240, 255};
+    table.SetColorEntry(0, &red);
+    table.SetColorEntry(1, &paper);
+    const std::string pal = (dir / "palette.png").string();
+    gdal_write("PNG", pal, {index}, {}, &table);
+    ASSERT_EQ(io::read_bytes(pal)[25], 3) << "IHDR colour type 3 (palette) expected";
+    const cv::Mat p = io::read_image(pal);
+    EXPECT_EQ(p.at<cv::Vec3b>(10, 5), cv::Vec3b(20, 10, 200));
+    EXPECT_EQ(p.at<cv::Vec3b>(10, 60), cv::Vec3b(240, 250, 250));
+    // Grey + alpha: black ink, the right half transparent (paper, so white).
+    cv::Mat alpha(48, 64, CV_8UC1, cv::Scalar(255));
+    alpha(cv::Rect(32, 0, 32, 48)).setTo(0);
+    const std::string ga = (dir / "grey_alpha.png").string();
+    gdal_write("PNG", ga, {cv::Mat(48, 64, CV_8UC1, cv::Scalar(0)), alpha});
+    ASSERT_EQ(io::read_bytes(ga)[25], 4) << "IHDR colour type 4 (grey + alpha) expected";
+    const cv::Mat a = io::read_image(ga);
+    ASSERT_EQ(a.type(), CV_8UC3);
+    EXPECT_EQ(a.at<cv::Vec3b>(10, 5), cv::Vec3b(0, 0, 0));
+    EXPECT_EQ(a.at<cv::Vec3b>(10, 60), cv::Vec3b(255, 255, 255));
+    // The same through the GDAL path (a TIFF page 2 reads so): two bands composited alike.
+    EXPECT_EQ(io::to_map_pixels(cv::Mat(2, 2, CV_8UC2, cv::Scalar(0, 0)), "x").at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));
+}
+
+TEST(ImageFormats, OneBitTiffAndPngReadAsBlackAndWhite) {
+    const auto dir = test::scratch_dir("image_formats_1bit");
+    for (const char* photometric : {"MINISBLACK", "MINISWHITE"}) {
+        const std::string path = (dir / (std::string(photometric) + ".tif")).string();
+        gdal_write("GTiff", path, {left_ink() / 255}, {"NBITS=1", std::string("PHOTOMETRIC=") + photometric});
+        const cv::Mat m = io::read_image(path);
+        ASSERT_EQ(m.type(), CV_8UC3) << photometric;
+        // MINISWHITE stores ink as 1: GDAL writes the values given, so 0 is white there.
+        const bool white_is_zero = std::string(photometric) == "MINISWHITE";
+        EXPECT_EQ(m.at<cv::Vec3b>(10, 5), white_is_zero ? cv::Vec3b(255, 255, 255) : cv::Vec3b(0, 0, 0)) << photometric;
+        EXPECT_EQ(m.at<cv::Vec3b>(10, 60), white_is_zero ? cv::Vec3b(0, 0, 0) : cv::Vec3b(255, 255, 255)) << photometric;
+    }
+    const cv::Mat b = io::decode_image(encode(left_ink(), ".png", {cv::IMWRITE_PNG_BILEVEL, 1}), "bilevel.png");
+    EXPECT_EQ(b.at<cv::Vec3b>(10, 5), cv::Vec3b(0, 0, 0));
+    EXPECT_EQ(b.at<cv::Vec3b>(10, 60), cv::Vec3b(255, 255, 255));
+}
+
+// An APP1 Exif segment holding only IFD0's Orientation, inserted after the JPEG's SOI.
+std::vector<unsigned char> with_orientation(std::vector<unsigned char> jpg, int orientation, bool little_endian) {
+    std::vector<unsigned char> tiff;
+    auto u16 = [&](unsigned v) {
+        if (little_endian) tiff.insert(tiff.end(), {uchar(v & 0xFF), uchar(v >> 8)});
+        else tiff.insert(tiff.end(), {uchar(v >> 8), uchar(v & 0xFF)});
+    };
+    auto u32 = [&](unsigned v) {
+        if (little_endian) u16(v & 0xFFFF), u16(v >> 16);
+        else u16(v >> 16), u16(v & 0xFFFF);
+    };
+    tiff.insert(tiff.end(), little_endian ? std::initializer_list<uchar>{'I', 'I'} : std::initializer_list<uchar>{'M', 'M'});
+    u16(42);
+    u32(8);                       // IFD0 right after the header
+    u16(1);                       // one entry
+    u16(0x0112), u16(3), u32(1);  // Orientation, SHORT, count 1
+    u16(unsigned(orientation)), u16(0);
+    u32(0);  // no next IFD
+    std::vector<unsigned char> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+    app1.insert(app1.end(), tiff.begin(), tiff.end());
+    const std::size_t len = app1.size() - 2;
+    app1[2] = uchar(len >> 8), app1[3] = uchar(len & 0xFF);
+    jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
+    return jpg;
+}
+
+// A phone photo of a plan, stored sideways with Orientation 6 (rotate 90 degrees clockwise to
+// view): the map comes out upright, as a viewer shows it.
+TEST(ImageFormats, ExifOrientationSixIsApplied) {
+    cv::Mat stored(40, 60, CV_8UC3, cv::Scalar(255, 255, 255));  // 60 wide, 40 tall as stored
+    stored(cv::Rect(0, 0, 12, 8)).setTo(cv::Scalar(0, 0, 0));   // ink at the stored top-left
+    const auto plain = encode(stored, ".jpg", {cv::IMWRITE_JPEG_QUALITY, 95});
+    const cv::Mat as_stored = io::decode_image(plain, "plain.jpg");
+    EXPECT_EQ(as_stored.cols, 60);
+    for (bool le : {true, false}) {
+        const cv::Mat m = io::decode_image(with_orientation(plain, 6, le), "rotated.jpg");
+        ASSERT_EQ(m.cols, 40) << le;
+        ASSERT_EQ(m.rows, 60) << le;
+        // Rotated clockwise, the stored top-left is the viewed top-right.
+        EXPECT_LT(m.at<cv::Vec3b>(3, 37)[0], 60) << le;
+        EXPECT_GT(m.at<cv::Vec3b>(3, 2)[0], 200) << le;
+        EXPECT_GT(m.at<cv::Vec3b>(56, 37)[0], 200) << le;
+    }
+    const cv::Mat upside = io::decode_image(with_orientation(plain, 3, true), "r180.jpg");
+    EXPECT_EQ(upside.cols, 60);
+    EXPECT_LT(upside.at<cv::Vec3b>(37, 56)[0], 60);
+}
+
+// A TIFF header that declares 20000 x 20000 pixels is refused before its pixels are allocated
+// (OpenCV's check after the header; the message gives the limit).
+TEST(ImageFormats, HugeTiffIsRefusedFromItsHeader) {
+    const auto dir = test::scratch_dir("image_formats_huge");
+    const std::string path = (dir / "huge.tif").string();
+    // 20000 x 20000 of one constant: deflate makes it a few hundred kB, not 400 MB.
+    GDALAllRegister();
+    GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+    const char* opts[] = {"COMPRESS=DEFLATE", "SPARSE_OK=TRUE", "TILED=YES", nullptr};
+    std::unique_ptr<GDALDataset>(gtiff->Create(path.c_str(), 20000, 20000, 1, GDT_Byte, const_cast<char**>(opts))).reset();
+    const std::string m = message_of([&] { io::read_image(path); });
+    EXPECT_NE(m.find("huge.tif"), std::string::npos) << m;
+    EXPECT_NE(m.find("over the limit of 100 Mpx"), std::string::npos) << m;
+    const std::string p = message_of([&] { osm::read_map_page(path); });
+    EXPECT_NE(p.find("over the limit of 100 Mpx"), std::string::npos) << p;
+}
+
+TEST(ImageFormats, MultiPageTiffGivesEachPage) {
+    const auto dir = test::scratch_dir("image_formats_multipage");
+    const std::string path = (dir / "pages.tif").string();
+    std::vector<cv::Mat> pages;
+    for (int i = 0; i < 3; ++i) pages.emplace_back(48, 64, CV_8UC3, cv::Scalar(10 * i, 100, 200));
+    ASSERT_TRUE(cv::imwrite(path, pages));
+    EXPECT_EQ(osm::count_pages(path), 3);
+    for (int i = 0; i < 3; ++i) {
+        const auto page = osm::read_map_page(path, {i + 1});
+        EXPECT_EQ(page.pages, 3);
+        ASSERT_EQ(page.image.type(), CV_8UC3);
+        EXPECT_EQ(page.image.at<cv::Vec3b>(5, 5), cv::Vec3b(uchar(10 * i), 100, 200)) << "page " << i + 1;
+        EXPECT_FALSE(page.georef);
+    }
+    const std::string m = message_of([&] { osm::read_map_page(path, {4}); });
+    EXPECT_NE(m.find("pages.tif: has 3 pages, not 4"), std::string::npos) << m;
+    const std::string png = (dir / "one.png").string();
+    io::write_image(pages[0], png);
+    EXPECT_EQ(osm::count_pages(png), 1);
+    EXPECT_NE(message_of([&] { osm::read_map_page(png, {2}); }).find("has one page"), std::string::npos);
+    EXPECT_THROW(osm::read_map_page(png, {0}), UsageError);
+}
+
+// A PDF of the given pages, each a list of filled rectangles (x y w h in points, from the
+// bottom-left), page size w x h points. The xref offsets are computed, so the file is valid.
+std::string pdf_of(double w, double h, const std::vector<std::vector<std::array<int, 4>>>& pages) {
+    std::vector<std::string> objects;
+    const int n = static_cast<int>(pages.size());
+    std::string kids;
+    for (int i = 0; i < n; ++i) kids += std::to_string(3 + 2 * i) + " 0 R ";
+    objects.push_back("<< /Type /Catalog /Pages 2 0 R >>");
+    objects.push_back("<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(n) + " >>");
+    for (int i = 0; i < n; ++i) {
+        std::ostringstream content;
+        content << "0 0 0 rg\n";
+        for (const auto& r : pages[i]) content << r[0] << ' ' << r[1] << ' ' << r[2] << ' ' << r[3] << " re f\n";
+        std::ostringstream page;
+        page << "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " << w << ' ' << h << "] /Contents " << 4 + 2 * i << " 0 R >>";
+        objects.push_back(page.str());
+        objects.push_back("<< /Length " + std::to_string(content.str().size()) + " >>\nstream\n" + content.str() + "endstream");
+    }
+    std::string pdf = "%PDF-1.4\n";
+    std::vector<std::size_t> offsets;
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+        offsets.push_back(pdf.size());
+        pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
+    }
+    const std::size_t xref = pdf.size();
+    pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n0000000000 65535 f \n";
+    for (auto off : offsets) {
+        char line[24];
+        std::snprintf(line, sizeof line, "%010zu 00000 n \n", off);
+        pdf += line;
+    }
+    pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) + " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) + "\n%%EOF\n";
+    return pdf;
+}
+
+TEST(ImageFormats, PdfPagesAreRasterisedAtTheDpi) {
+    const auto dir = test::scratch_dir("image_formats_pdf");
+    const std::string path = (dir / "plan.pdf").string();
+    // 288 x 144 pt (4 x 2 inch): page 1 ink in the left quarter, page 2 in the right quarter.
+    test::write_text(path, pdf_of(288, 144, {{{0, 0, 72, 144}}, {{216, 0, 72, 144}, {0, 0, 10, 10}}}));
+    EXPECT_EQ(osm::count_pages(path), 2);
+    const auto p1 = osm::read_map_page(path);
+    EXPECT_EQ(p1.pages, 2);
+    ASSERT_EQ(p1.image.type(), CV_8UC3);
+    EXPECT_EQ(p1.image.cols, 600);  // 4 inch at the default 150 dpi
+    EXPECT_EQ(p1.image.rows, 300);
+    EXPECT_EQ(p1.image.at<cv::Vec3b>(150, 50), cv::Vec3b(0, 0, 0));
+    EXPECT_EQ(p1.image.at<cv::Vec3b>(150, 550), cv::Vec3b(255, 255, 255));
+    const auto p2 = osm::read_map_page(path, {2, 75});
+    EXPECT_EQ(p2.image.cols, 300);
+    EXPECT_EQ(p2.image.at<cv::Vec3b>(75, 25), cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(p2.image.at<cv::Vec3b>(75, 275), cv::Vec3b(0, 0, 0));
+    EXPECT_NE(message_of([&] { osm::read_map_page(path, {3}); }).find("plan.pdf: has 2 pages, not 3"), std::string::npos);
+    EXPECT_THROW(osm::read_map_page(path, {1, 5000}), UsageError);
+    // The limit holds before the page is rendered: at 1200 dpi 4 x 2 inch is 11.5 Mpx.
+    ::setenv("SAM_MAX_MEGAPIXELS", "10", 1);
+    const std::string big = message_of([&] { osm::read_map_page(path, {1, 1200}); });
+    ::unsetenv("SAM_MAX_MEGAPIXELS");
+    EXPECT_NE(big.find("4800 x 2400 pixels (12 Mpx) is over the limit of 10 Mpx"), std::string::npos) << big;
+    // A file cut short names the file.
+    const std::string cut = (dir / "cut.pdf").string();
+    test::write_text(cut, "%PDF-1.4\n1 0 obj\n<< /Type /Catalog");
+    EXPECT_NE(message_of([&] { osm::read_map_page(cut); }).find("cut.pdf"), std::string::npos);
+}
+
+TEST(ImageFormats, GeoTiffKeepsItsGeoreferencing) {
+    const auto dir = test::scratch_dir("image_formats_geotiff");
+    const std::string path = (dir / "sat.tif").string();
+    const double gt[6] = {500000, 0.5, 0, 1200000, 0, -0.5};
+    cv::Mat band(48, 64, CV_8UC1, cv::Scalar(90));
+    gdal_write("GTiff", path, {band, band, band}, {}, nullptr, gt, 32648);
+    const auto page = osm::read_map_page(path);
+    ASSERT_TRUE(page.georef);
+    EXPECT_EQ(page.georef->crs, "EPSG:32648");
+    for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(page.georef->geotransform[i], gt[i]);
+    EXPECT_EQ(page.image.at<cv::Vec3b>(3, 3), cv::Vec3b(90, 90, 90));
+    Sam sam;
+    NodeProps np;
+    np.x = 10;
+    np.y = 20;
+    sam.add_node(np);
+    osm::set_georeference(sam, *page.georef);
+    EXPECT_EQ(sam.props().crs, "EPSG:32648");
+    ASSERT_TRUE(sam.props().geotransform);
+    const auto& n = sam.node(*sam.nodes().begin());
+    EXPECT_DOUBLE_EQ(*n.geo_x, 500000 + 0.5 * 10.5);
+    EXPECT_DOUBLE_EQ(*n.geo_y, 1200000 - 0.5 * 20.5);
+    // A plain TIFF has none.
+    const std::string plain = (dir / "plain.tif").string();
+    ASSERT_TRUE(cv::imwrite(plain, cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3))));
+    EXPECT_FALSE(osm::read_map_page(plain).georef);
+}
+
+}  // namespace
+}  // namespace sam
