@@ -36,7 +36,6 @@ int main(int argc, char** argv) {
     sam::cli::CommonOptions common;
     sam::cli::add_common_options(app, common);
     app.require_subcommand(1, 1);
-    app.fallthrough();  // -v / -q anywhere on the command line, not only before the subcommand
     std::vector<std::pair<CLI::App*, sam::navtool::Body>> subs;
     auto add = [&](const char* name, const char* what, sam::navtool::Body (*setup)(CLI::App&)) {
         CLI::App* sub = app.add_subcommand(name, what);
