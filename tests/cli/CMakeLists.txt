@@ -29,7 +29,7 @@ endif()
 # huge and hostile files; one ctest case per tool or subcommand (bad_input_matrix.py --list shows
 # the cases). /usr/bin/python3 for PIL (python3-pil), which makes the JPEG and TIFF inputs.
 set(SAM_BAD_INPUT_GROUPS sam-annotate.import sam-annotate.export sam-annotate.validate sam-annotate.draw
-    sam-annotate.edit sam-annotate.osm sam-annotate.from-mask sam-annotate.export-geo sam-eval sam-synth sam-nav)
+    sam-annotate.edit sam-annotate.osm sam-annotate.from-mask sam-annotate.export-geo sam-eval sam-synth sam-nav sam-model)
 if(SAM_WITH_TORCH)
   list(PREPEND SAM_BAD_INPUT_GROUPS sam-read sam-train-export)
 endif()

@@ -378,7 +378,44 @@ class Fixtures:
             for i in range(len(data) - 5000, len(data) - 4000, 7):
                 data[i] ^= 0x5A
             return self.write("bad/flipped_" + os.path.basename(good), bytes(data))
+        if fault == "flipped_weight_byte":  # one bit of one byte in the middle of the weights
+            data = bytearray(self._model_bytes(good))
+            start = self._weights_offset(good)
+            data[(start + len(data)) // 2] ^= 0x01
+            return self.write("bad/flipped_byte_" + os.path.basename(good), bytes(data))
+        if fault in CARD_FAULTS:
+            data = self._model_bytes(good)
+            nl1 = data.index(b"\n")
+            nl2 = data.index(b"\n", nl1 + 1)
+            card_len = int(data[nl1 + 1:nl2])
+            card = data[nl2 + 1:nl2 + 1 + card_len]
+            rest = data[nl2 + 1 + card_len:]
+            if fault == "corrupt_card":  # the card's JSON broken (its first brace overwritten), its length kept
+                card = b"#" + card[1:]
+            elif fault == "card_length":  # the length line says 10 bytes more than the card has
+                return self.write("bad/card_length_" + os.path.basename(good),
+                                  data[:nl1 + 1] + str(card_len + 10).encode() + data[nl2:])
+            elif fault == "card_not_object":  # well-formed JSON, not a card
+                card = b"[1, 2, 3]"
+            elif fault == "card_weights_hash":  # the card's weights hash changed, the weights kept
+                card = re.sub(rb'("weights_fnv1a64": *")([0-9a-f])', lambda m: m.group(1) + (b"1" if m.group(2) != b"1" else b"2"), card, count=1)
+            elif fault == "card_non_utf8":
+                card = card.replace(b'"', b'"\xff\xfe', 1)
+            elif fault == "card_deep_nesting":  # a valid card with one member nested 100000 deep
+                card = card.rstrip()[:-1] + b', "x": ' + b"[" * 100000 + b"]" * 100000 + b"}"
+            return self.write(f"bad/{fault}_" + os.path.basename(good),
+                              data[:nl1 + 1] + str(len(card)).encode() + b"\n" + card + rest)
         raise KeyError(fault)
+
+    def _model_bytes(self, path):
+        with open(path, "rb") as f:
+            return f.read()
+
+    def _weights_offset(self, path):
+        data = self._model_bytes(path)
+        nl1 = data.index(b"\n")
+        nl2 = data.index(b"\n", nl1 + 1)
+        return nl2 + 1 + int(data[nl1 + 1:nl2]) + 1
 
 
 # ----------------------------------------------------------------------------------------------
@@ -412,6 +449,8 @@ GRAPHML_VALUE_FAULTS = ["huge_coordinate", "duplicate_edge"]
 JSON_FAULTS = FILE_FAULTS + ["truncated", "not_json", "non_utf8", "missing_field", "wrong_type", "wrong_element_type",
                              "not_an_object", "nan", "huge_number", "deep_nesting"]
 MODEL_FAULTS = FILE_FAULTS + ["text", "random", "truncated", "truncated_header", "wrong_type", "flipped_weights"]
+# Damaged cards (sam-model reads nothing but the envelope and the card, so it gets these too).
+CARD_FAULTS = ["corrupt_card", "card_length", "card_not_object", "card_weights_hash", "card_non_utf8", "card_deep_nesting"]
 TEXT_FAULTS = FILE_FAULTS + ["non_utf8", "random"]
 
 
@@ -682,6 +721,39 @@ def cases_for(group, fx):
         add("gln_output.missing_folder", "sam-train-export",
             ["gln", "--worlds", "1", "--val-worlds", "0", "--epochs", "1", "-o", "no/such/out.gln"], bad="no/such/out.gln")
 
+    elif group == "sam-model":
+        # Any model type is a good input for sam-model (it prints the card of each), so no wrong_type;
+        # a .pt and a .gln, whose weights are in different encodings behind the same envelope.
+        recard_patch = fx.write("good/patch.json", '{"licence": "CC-BY-4.0"}\n')
+        for good in (fx.model("sketch_node.pt"), fx.model("gln_sls.gln")):
+            kind = os.path.splitext(good)[1][1:]
+            recard = ["recard", "--patch", recard_patch, "-o", "out." + kind]
+            add(f"control_info_{kind}", "sam-model", ["info", good], expect="ok")
+            add(f"control_info_json_{kind}", "sam-model", ["info", "--json", good], expect="ok")
+            add(f"control_recard_{kind}", "sam-model", recard + [good], expect="ok")
+            for f in [x for x in MODEL_FAULTS if x != "wrong_type"] + ["flipped_weight_byte"] + CARD_FAULTS:
+                p = fx.model_file(f, good, None)
+                add(f"info_{kind}.{f}", "sam-model", ["info", p], bad=p)
+                add(f"info_json_{kind}.{f}", "sam-model", ["info", "--json", p], bad=p)
+                add(f"recard_{kind}.{f}", "sam-model", recard + [p], bad=p)
+        # the model on stdin: the message names it "<stdin>" (io::display_name)
+        good = fx.model("sketch_node.pt")
+        for f in ("empty", "truncated", "corrupt_card", "flipped_weight_byte"):
+            with open(fx.model_file(f, good, None), "rb") as fh:
+                data = fh.read()
+            add(f"info_stdin.{f}", "sam-model", ["info", "-"], stdin=data, bad="<stdin>")
+        # the patch: a text input
+        recard = ["recard", good, "-o", "out.pt"]
+        for f in TEXT_FAULTS + ["words"]:
+            p = fx.text_fault(f, ".json")
+            add(f"recard_patch.{f}", "sam-model", recard + ["--patch", p], bad=p)
+        for name, text in (("not_an_object", "[1, 2]\n"), ("weights_key", '{"weights_fnv1a64": "0"}\n'),
+                           ("deep_nesting", '{"a": ' + "[" * 200000 + "]" * 200000 + "}")):
+            p = fx.write(f"bad/patch_{name}.json", text)
+            add(f"recard_patch.{name}", "sam-model", recard + ["--patch", p], bad=p)
+        add("recard_output.missing_folder", "sam-model", ["recard", good, "--patch", recard_patch, "-o", "no/such/out.pt"],
+            bad="no/such/out.pt")
+
     elif group == "sam-nav":
         g = fx.cross_graphml
         gln, heu, node = fx.model("gln_sls.gln"), fx.model("gln_heu.gln"), fx.model("sketch_node.pt")
@@ -721,7 +793,7 @@ def cases_for(group, fx):
 
 GROUPS = ["sam-read", "sam-annotate.import", "sam-annotate.export", "sam-annotate.validate", "sam-annotate.draw",
           "sam-annotate.edit", "sam-annotate.osm", "sam-annotate.from-mask", "sam-annotate.export-geo", "sam-eval",
-          "sam-synth", "sam-train-export", "sam-nav"]
+          "sam-synth", "sam-train-export", "sam-nav", "sam-model"]
 
 
 # ----------------------------------------------------------------------------------------------

@@ -56,9 +56,11 @@ struct RecardCommand {
         if (model == "-" && patch == "-") throw UsageError("MODEL and --patch cannot both be stdin");
         nlohmann::json p;
         try {
-            p = nlohmann::json::parse(io::read_all(patch));
+            p = io::parse_shallow_json(io::read_all(patch));
         } catch (const nlohmann::json::exception& e) {
             throw FormatError(io::display_name(patch), 0, std::string("not JSON: ") + e.what());
+        } catch (const std::invalid_argument& e) {
+            throw FormatError(io::display_name(patch), 0, e.what());
         }
         io::OutputFile out(output, overwrite);  // an existing output fails before the work
         std::string bytes;

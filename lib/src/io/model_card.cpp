@@ -39,6 +39,14 @@ std::string model_file_header(nlohmann::json card) {
     return magic + std::to_string(model_format_version) + "\n" + std::to_string(text.size()) + "\n" + text + "\n";
 }
 
+nlohmann::json parse_shallow_json(const std::string& text, int max_depth) {
+    return nlohmann::json::parse(text, [max_depth](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+        if (depth > max_depth)
+            throw std::invalid_argument("JSON nested deeper than " + std::to_string(max_depth) + " levels");
+        return true;
+    });
+}
+
 ModelEnvelope parse_model_envelope(const std::string& bytes, const std::string& name, const std::string& expected_type) {
     if (bytes.compare(0, magic.size(), magic) != 0)
         throw FormatError(name, 1, "not a sam model file (no 'SAM-MODEL' header)");
@@ -60,9 +68,11 @@ ModelEnvelope parse_model_envelope(const std::string& bytes, const std::string& 
     if (length > bytes.size() || eol2 + 1 + length + 1 > bytes.size()) throw FormatError(name, 3, "truncated model card");
     ModelEnvelope env;
     try {
-        env.card = nlohmann::json::parse(bytes.substr(eol2 + 1, length));
+        env.card = parse_shallow_json(bytes.substr(eol2 + 1, length));
     } catch (const nlohmann::json::exception& e) {
         throw FormatError(name, 3, std::string("model card is not JSON: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+        throw FormatError(name, 3, std::string("model card: ") + e.what());
     }
     if (!env.card.is_object() || env.card.value("format", std::string()) != "sam-model" ||
         env.card.value("format_version", -1) != model_format_version)

@@ -28,6 +28,14 @@ struct ModelEnvelope {
     std::size_t weights_offset = 0;  // where the weights start in the file's bytes
 };
 
+// How deep a card (or a patch for one) may nest: deeper JSON is refused as it is read, since
+// copying, merging and printing a JSON value recurse once per level and would run out of stack.
+inline constexpr int max_card_depth = 64;
+
+// JSON text with at most max_depth levels of nesting. Throws std::invalid_argument for deeper
+// text and nlohmann::json::exception for text that is not JSON.
+nlohmann::json parse_shallow_json(const std::string& text, int max_depth = max_card_depth);
+
 // Reads and checks the header and card. Throws FormatError naming the file when it is not a sam
 // model file, is truncated, has another format version or (expected_type non-empty) another
 // model type.
