@@ -18,6 +18,9 @@ if(SAM_WITH_TORCH)
   # The scale test of issue 15 section 1: generated floor-plans at 0.25x-4x, read with --px-per-metre.
   sam_add_test(NAME sam_read_scale_test SOURCES sam_read_scale_test.cpp LIBS sam_eval sam_io)
   add_dependencies(sam_read_scale_test sam-read sam-synth)
+  # The inputs archives hold (issue 12 part 2): GeoTIFF georeferencing kept, PDF pages (--page, --dpi, a batch's _pN).
+  sam_add_test(NAME sam_read_pages_test SOURCES sam_read_pages_test.cpp LIBS sam_io GDAL::GDAL)
+  add_dependencies(sam_read_pages_test sam-read sam-synth sam-annotate)
   # The batch recipes of docs/batch.md (Makefile, GNU parallel); skipped without GNU parallel.
   add_test(NAME batch_recipes
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_recipes_test.sh ${CMAKE_BINARY_DIR}/tools ${CMAKE_SOURCE_DIR}

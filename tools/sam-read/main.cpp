@@ -35,6 +35,7 @@
 #include "sam/nn/runtime.hpp"
 #include "sam/roads/road_model.hpp"
 #include "sam/nodes/predict.hpp"
+#include "sam/osm/raster.hpp"
 #include <opencv2/imgproc.hpp>
 
 #include "edge_stage.hpp"
@@ -62,6 +63,8 @@ struct ReadOptions {
     int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
     double scale = 1.0;  // the map is resampled by this before it is read; outputs in its own pixels
     std::string px_per_metre;  // --px-per-metre P: the map's scale; scale = the model's native / P
+    int page = 0;              // --page N of a PDF or multi-page TIFF (0: page 1; a batch reads every page)
+    double dpi = sam::osm::default_pdf_dpi;  // --dpi: a PDF's rasterisation
     // Batch mode (several maps in one process, docs/tools.md "sam-read: many maps"):
     std::vector<std::string> inputs;  // the positional maps
     std::string out_dir;              // outputs DIR/<stem>.graphml
@@ -282,7 +285,12 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     std::string native_file;
     double native_ppm = 0;
     if (!o.px_per_metre.empty()) native_ppm = native_px_per_metre(o, models, native_file);
-    const cv::Mat original = io::read_image(o.input);
+    // A PDF page rasterised at --dpi, a TIFF's page, a GeoTIFF's georeferencing (sam/osm/raster.hpp).
+    const osm::MapPage map_page = osm::read_map_page(o.input, {std::max(o.page, 1), o.dpi});
+    if (map_page.pages > 1 && o.page == 0)
+        cli::log(0, io::display_name(o.input) + " has " + std::to_string(map_page.pages) +
+                        " pages: reading page 1 (--page N reads another; --out-dir reads them all)");
+    const cv::Mat& original = map_page.image;
     if (native_ppm > 0) {
         const double given_ppm = std::stod(o.px_per_metre);
         o.scale = native_ppm / given_ppm;
@@ -344,6 +352,9 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         params["px_per_metre"] = std::stod(o.px_per_metre);
         params["native_px_per_metre"] = native_ppm;
     }
+    if (map_page.pages > 1) params["page"] = std::max(o.page, 1);
+    // A GeoTIFF's georeferencing, for sam-annotate export-geo: graph crs and geotransform, node geo_x/geo_y.
+    if (map_page.georef) osm::set_georeference(sam, *map_page.georef);
     if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();
     sam.props().provenance.tool = "sam-read";
     sam.props().provenance.version = cli::version();
@@ -373,7 +384,16 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
 
 struct BatchItem {
     std::string image, destinations, output, type;
+    int page = 0;  // a page of a multi-page PDF or TIFF (0: a single-page map, or --page)
 };
+
+// PATH with _pN before its extension: plan.graphml -> plan_p2.graphml.
+std::string page_output(const std::string& path, int page) {
+    std::filesystem::path p = path;
+    const std::string ext = p.extension().string();
+    p.replace_extension();
+    return p.string() + "_p" + std::to_string(page) + ext;
+}
 
 std::string csv_field(const std::string& s) {
     if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
@@ -452,12 +472,34 @@ int run_batch(const ReadOptions& o) {
         for (const auto& item : items)
             if (item.type.empty())
                 throw UsageError(item.image + ": no map type: give --type sketch, floorplan or satellite, a manifest type column, or a --model");
+    // A PDF or multi-page TIFF is one map per page, DIR/<stem>_p1.graphml ... (--page N: that
+    // page alone). A file that cannot be opened stays one item: its read reports the fault.
+    if (o.page == 0) {
+        std::vector<BatchItem> pages;
+        for (auto& item : items) {
+            int count = 1;
+            try {
+                count = osm::count_pages(item.image);
+            } catch (const std::exception&) {
+            }
+            for (int p = 1; p <= count; ++p) {
+                BatchItem page_item = item;
+                if (count > 1) {
+                    page_item.page = p;
+                    if (!page_item.output.empty()) page_item.output = page_output(page_item.output, p);
+                }
+                pages.push_back(std::move(page_item));
+            }
+        }
+        items = std::move(pages);
+    }
     std::map<std::string, std::string> writer;  // output -> the map writing it
     for (auto& item : items) {
         if (item.output.empty()) {
             if (o.out_dir.empty())
                 throw UsageError(item.image + ": no output named: give --out-dir (or the manifest's output column)");
             item.output = (fs::path(o.out_dir) / (fs::path(item.image).stem().string() + ".graphml")).string();
+            if (item.page > 0) item.output = page_output(item.output, item.page);
         }
         std::error_code ec;
         const std::string key = fs::weakly_canonical(item.output, ec).string();
@@ -514,6 +556,7 @@ int run_batch(const ReadOptions& o) {
                         << csv_field(r.error) << '\n';
             } else {
                 nlohmann::ordered_json j = {{"input", item.image}, {"output", item.output}, {"status", r.status}};
+                if (item.page > 0) j["page"] = item.page;
                 if (r.status == "ok") {
                     j["nodes"] = r.counts.nodes;
                     j["edges"] = r.counts.edges;
@@ -526,7 +569,9 @@ int run_batch(const ReadOptions& o) {
         }
         if (!progress && r.status != "failed") {
             std::ostringstream line;
-            line << "map " << i + 1 << "/" << items.size() << " " << item.image << ": " << r.status;
+            line << "map " << i + 1 << "/" << items.size() << " " << item.image;
+            if (item.page > 0) line << " page " << item.page;
+            line << ": " << r.status;
             if (r.status == "ok") line << ", " << r.counts.nodes << " nodes, " << r.counts.edges << " edges";
             line << ", " << std::fixed << std::setprecision(2) << r.seconds << " s";
             cli::log(1, line.str());
@@ -538,6 +583,7 @@ int run_batch(const ReadOptions& o) {
         m.input = item.image;
         m.output = item.output;
         m.destinations = item.destinations;
+        if (item.page > 0) m.page = item.page;
         if (!item.type.empty()) m.type = item.type;
         m.announce_type = false;
         m.draw.clear();
@@ -648,6 +694,13 @@ int main(int argc, char** argv) {
                    "before reading; the SAM stays in the map's own pixels. Not with --scale")
         ->check(finite_range(0, 1e6, true))
         ->excludes(scale_option);
+    app.add_option("--page", o.page,
+                   "Page of a PDF or multi-page TIFF to read (default: page 1; a batch with --out-dir reads every page,\n"
+                   "DIR/<stem>_p1.graphml ...; --page N there reads page N of each)")
+        ->check(CLI::Range(1, 100000));
+    app.add_option("--dpi", o.dpi, "Rasterise a PDF at this resolution (dots per inch)")
+        ->capture_default_str()
+        ->check(finite_range(10, 1200));
     app.add_option("--scores", o.scores, "Also write phi_node's score grid as a heat map over the map (.png, - = stdout)");
     app.add_option("--road-model", o.road_model,
                    "Read the whole map through this road model (sam-train-export road): road mask -> "

@@ -1,0 +1,134 @@
+// sam-read on the inputs archives hold (issue 12 part 2): a GeoTIFF keeps its georeferencing
+// (export-geo works on the prediction), a PDF is read a page at a time (--page, --dpi) and a
+// batch reads every page to <stem>_pN.graphml. The maps are made here (sam-synth --georef, a
+// PDF written by hand); the reads stop after the node stage (--stage nodes), the fast part.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+
+#include "sam/io/graphml.hpp"
+#include "sam_test_paths.hpp"
+#include "tool_runner.hpp"
+
+namespace sam {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+    const auto dir = fs::path(test::binary_dir) / "scratch" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+TEST(SamReadPages, GeoTiffPredictionKeepsItsGeoreferencing) {
+    const auto dir = scratch("sam_read_geotiff");
+    const auto synth = test::run_tool("sam-synth", "-q --type satellite --seed 100000 --georef --out " + (dir / "sat").string(), {},
+                                      "sam_read_geotiff");
+    ASSERT_EQ(synth.rc, 0) << synth.err;
+    const auto tif = dir / "sat" / "satellite_100000.tif";
+    GDALAllRegister();
+    std::unique_ptr<GDALDataset> ds(static_cast<GDALDataset*>(GDALOpen(tif.c_str(), GA_ReadOnly)));
+    ASSERT_NE(ds, nullptr);
+    double gt[6];
+    ASSERT_EQ(ds->GetGeoTransform(gt), CE_None);
+    const auto out = dir / "pred.graphml";
+    const auto read = test::run_tool("sam-read", "--type satellite --road-model none --stage nodes " + tif.string() + " -o " + out.string(),
+                                     {}, "sam_read_geotiff");
+    ASSERT_EQ(read.rc, 0) << read.err;
+    const Sam sam = io::read_graphml(out.string());
+    EXPECT_EQ(sam.props().crs, "EPSG:32648");
+    ASSERT_TRUE(sam.props().geotransform);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR((*sam.props().geotransform)[i], gt[i], 1e-6 * (1 + std::abs(gt[i])));
+    ASSERT_GT(sam.num_nodes(), 0u);
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        ASSERT_TRUE(n.geo_x && n.geo_y) << n.id;
+        EXPECT_NEAR(*n.geo_x, gt[0] + gt[1] * (n.x + 0.5) + gt[2] * (n.y + 0.5), 1e-6) << n.id;
+        EXPECT_NEAR(*n.geo_y, gt[3] + gt[4] * (n.x + 0.5) + gt[5] * (n.y + 0.5), 1e-6) << n.id;
+    }
+    const auto geo = test::run_tool("sam-annotate", "export-geo --layer nodes " + out.string() + " -o " + (dir / "pred.geojson").string(),
+                                    {}, "sam_read_geotiff");
+    EXPECT_EQ(geo.rc, 0) << geo.err;
+    EXPECT_NE(test::slurp(dir / "pred.geojson").find("\"Point\""), std::string::npos);
+    // The same map as PNG: no georeferencing.
+    const auto png_out = dir / "png.graphml";
+    ASSERT_EQ(test::run_tool("sam-read", "--type satellite --road-model none --stage nodes " + (dir / "sat" / "satellite_100000.png").string() +
+                                             " -o " + png_out.string(), {}, "sam_read_geotiff").rc,
+              0);
+    EXPECT_EQ(io::read_graphml(png_out.string()).props().crs, "");
+}
+
+// Two pages of 288 x 144 pt, a black bar on the left of page 1 and on the right of page 2.
+std::string two_page_pdf() {
+    const std::vector<std::string> contents = {"0 0 0 rg\n0 0 72 144 re f\n", "0 0 0 rg\n216 0 72 144 re f\n"};
+    std::vector<std::string> objects = {"<< /Type /Catalog /Pages 2 0 R >>", "<< /Type /Pages /Kids [3 0 R 5 0 R] /Count 2 >>"};
+    for (std::size_t i = 0; i < contents.size(); ++i) {
+        objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 288 144] /Contents " + std::to_string(4 + 2 * i) + " 0 R >>");
+        objects.push_back("<< /Length " + std::to_string(contents[i].size()) + " >>\nstream\n" + contents[i] + "endstream");
+    }
+    std::string pdf = "%PDF-1.4\n";
+    std::vector<std::size_t> offsets;
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+        offsets.push_back(pdf.size());
+        pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
+    }
+    const std::size_t xref = pdf.size();
+    pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n0000000000 65535 f \n";
+    for (auto off : offsets) {
+        char line[24];
+        std::snprintf(line, sizeof line, "%010zu 00000 n \n", off);
+        pdf += line;
+    }
+    return pdf + "trailer\n<< /Size " + std::to_string(objects.size() + 1) + " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) +
+           "\n%%EOF\n";
+}
+
+TEST(SamReadPages, PdfPagesSingleAndBatch) {
+    const auto dir = scratch("sam_read_pdf");
+    const auto pdf = dir / "plan.pdf";
+    std::ofstream(pdf, std::ios::binary) << two_page_pdf();
+    const std::string read = "--type floorplan --road-model none --stage nodes ";
+    // One map: page 1 by default (said on stderr), --page 2 at --dpi 75.
+    const auto one = test::run_tool("sam-read", read + pdf.string() + " -o " + (dir / "one.graphml").string(), {}, "sam_read_pdf");
+    ASSERT_EQ(one.rc, 0) << one.err;
+    EXPECT_NE(one.err.find("plan.pdf has 2 pages: reading page 1"), std::string::npos) << one.err;
+    EXPECT_EQ(io::read_graphml((dir / "one.graphml").string()).props().image_width, 600);  // 4 inch at 150 dpi
+    const auto two = test::run_tool("sam-read", read + "--page 2 --dpi 75 " + pdf.string() + " -o " + (dir / "two.graphml").string(), {},
+                                    "sam_read_pdf");
+    ASSERT_EQ(two.rc, 0) << two.err;
+    const Sam p2 = io::read_graphml((dir / "two.graphml").string());
+    EXPECT_EQ(p2.props().image_width, 300);
+    EXPECT_NE(p2.props().provenance.parameters.find("\"page\":2"), std::string::npos) << p2.props().provenance.parameters;
+    const auto three = test::run_tool("sam-read", read + "--page 3 " + pdf.string() + " -o " + (dir / "three.graphml").string(), {},
+                                      "sam_read_pdf");
+    EXPECT_EQ(three.rc, 1);
+    EXPECT_NE(three.err.find("plan.pdf: has 2 pages, not 3"), std::string::npos) << three.err;
+    EXPECT_FALSE(fs::exists(dir / "three.graphml"));
+    EXPECT_EQ(test::run_tool("sam-read", read + "--page 0 " + pdf.string(), {}, "sam_read_pdf").rc, 2);
+    // A batch: a map per page, <stem>_p1.graphml and <stem>_p2.graphml, the page in the report.
+    fs::create_directories(dir / "out");
+    const auto batch = test::run_tool("sam-read", read + "--out-dir " + (dir / "out").string() + " --report - " + pdf.string(), {},
+                                      "sam_read_pdf");
+    ASSERT_EQ(batch.rc, 0) << batch.err;
+    EXPECT_TRUE(fs::exists(dir / "out" / "plan_p1.graphml"));
+    EXPECT_TRUE(fs::exists(dir / "out" / "plan_p2.graphml"));
+    EXPECT_FALSE(fs::exists(dir / "out" / "plan.graphml"));
+    EXPECT_NE(batch.out.find("\"output\":\"" + (dir / "out" / "plan_p2.graphml").string() + "\",\"status\":\"ok\",\"page\":2"),
+              std::string::npos)
+        << batch.out;
+    // The batch's page 2 is the single read's page 2 at the same dpi (byte for byte but the dpi).
+    const auto single2 = test::run_tool("sam-read", read + "--page 2 " + pdf.string() + " -o " + (dir / "single2.graphml").string(), {},
+                                        "sam_read_pdf");
+    ASSERT_EQ(single2.rc, 0) << single2.err;
+    EXPECT_EQ(test::slurp(dir / "single2.graphml"), test::slurp(dir / "out" / "plan_p2.graphml"));
+}
+
+}  // namespace
+}  // namespace sam
