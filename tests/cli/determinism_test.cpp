@@ -49,7 +49,8 @@ TEST(SynthDeterminism, SatelliteWithGeorefSameSeedSameBytes) {
     // The folder holds every kind of output: check that the comparison covered them.
     const auto dir = test::scratch_dir("determinism_synth_satellite_kinds");
     ASSERT_EQ(run_tool("sam-synth", "--type satellite --seed 200000 --masks --georef --out " + dir.string()).rc, 0);
-    for (const char* f : {"satellite_200000.png", "satellite_200000.graphml", "satellite_200000.geojson",
+    for (const char* f : {"satellite_200000.png", "satellite_200000.graphml", "satellite_200000.points.geojson",
+                          "satellite_200000.lines.geojson", "satellite_200000.polygons.geojson",
                           "satellite_200000_mask.png", "satellite_200000.tif", "satellite_200000.osm", "manifest.csv"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
     fs::remove_all(dir);

@@ -164,13 +164,12 @@ TEST(GeoJsonExport, ExportGeoOnSynthGeorefOutputMatchesTheGeoTiff) {
         ASSERT_TRUE(frame.crs_to_lonlat(*n.geo_x + e0, *n.geo_y + n0, lon, lat));
         EXPECT_NEAR(pt->getX(), lon, 1e-9);  // longitude first (RFC 7946)
         EXPECT_NEAR(pt->getY(), lat, 1e-9);
-        // And on the GeoTIFF's pixel of the node, to within a pixel (sam-synth's x/y sit half
-        // a pixel off the GraphML convention of pixel centres at whole numbers).
+        // And on the GeoTIFF's pixel of the node: pixel centres at whole numbers, as GraphML x/y.
         double cx = 0, cy = 0, plon = 0, plat = 0;
         frame.pixel_to_crs(feat->GetFieldAsDouble("x"), feat->GetFieldAsDouble("y"), cx, cy);
         ASSERT_TRUE(frame.crs_to_lonlat(cx, cy, plon, plat));
-        EXPECT_NEAR(pt->getX(), plon, pixel_deg);
-        EXPECT_NEAR(pt->getY(), plat, pixel_deg);
+        EXPECT_NEAR(pt->getX(), plon, pixel_deg * 1e-3);
+        EXPECT_NEAR(pt->getY(), plat, pixel_deg * 1e-3);
         ++checked;
     }
     EXPECT_EQ(checked, static_cast<int>(sam.num_nodes()));
@@ -214,32 +213,92 @@ TEST(GeoJsonExport, LocalCrsWithoutOriginIsNotGeoreferenced) {
     }
 }
 
-// sam-synth world geometry is in local metres: OGR must read its CRS as that local frame,
-// not as the WGS 84 GeoJSON implies without a "crs" member.
-TEST(SynthGeoJson, OgrReadsTheLocalMetreCrs) {
+// A generated georeferenced map's node geo_x/geo_y (world metres) is pixel_to_crs(x, y) of its
+// own geotransform and of its GeoTIFF's: one pixel convention (pixel centres at whole numbers,
+// the geotransform on pixel corners, docs/osm.md), not half a pixel apart.
+TEST(SynthGeoref, NodeGeoIsPixelToCrs) {
+    const fs::path dir = temp_dir();
+    for (const auto t : {synth::MapType::floorplan, synth::MapType::satellite}) {
+        synth::DatasetOptions o;
+        o.type = t;
+        o.seed = 100002;
+        o.render.long_side = 300;
+        o.georef = t == synth::MapType::satellite;
+        o.out_dir = (dir / synth::to_string(t)).string();
+        const auto e = synth::write_dataset(o).at(0);
+        const Sam sam = io::read_graphml((fs::path(o.out_dir) / e.graphml).string());
+        ASSERT_TRUE(sam.props().geotransform) << e.graphml;
+        const auto& gt = *sam.props().geotransform;
+        std::unique_ptr<osm::GeoFrame> tiff;
+        std::array<double, 2> origin{};
+        if (o.georef) {
+            tiff = std::make_unique<osm::GeoFrame>(osm::read_georeference((fs::path(o.out_dir) / e.geotiff).string()));
+            (void)osm::georeference_of(sam, &origin);
+            EXPECT_GT(origin[0], 100000.0);
+        }
+        for (auto v : sam.nodes()) {
+            const auto& n = sam.node(v);
+            ASSERT_TRUE(n.geo_x && n.geo_y) << n.id;
+            const double u = n.x + 0.5, w = n.y + 0.5;
+            EXPECT_NEAR(gt[0] + gt[1] * u + gt[2] * w, *n.geo_x, 1e-6) << e.graphml << " " << n.id;
+            EXPECT_NEAR(gt[3] + gt[4] * u + gt[5] * w, *n.geo_y, 1e-6) << e.graphml << " " << n.id;
+            if (tiff) {
+                double x = 0, y = 0;
+                tiff->pixel_to_crs(n.x, n.y, x, y);
+                EXPECT_NEAR(x, *n.geo_x + origin[0], 1e-6) << n.id;
+                EXPECT_NEAR(y, *n.geo_y + origin[1], 1e-6) << n.id;
+            }
+        }
+    }
+}
+
+// sam-synth world geometry as GIS tools read it: one file per geometry type (points, lines,
+// polygons), each one OGR layer of that type with typed fields, in the local metre CRS (not
+// the WGS 84 GeoJSON implies without a "crs" member).
+TEST(SynthGeoJson, OneLayerPerGeometryTypeInTheLocalMetreCrs) {
     const fs::path dir = temp_dir();
     for (const auto t : {synth::MapType::floorplan, synth::MapType::satellite}) {
         const std::string type = synth::to_string(t);
-        synth::RenderOptions ro;
-        ro.long_side = 300;
-        const auto map = synth::generate_map(t, 100001, ro);
-        const fs::path p = dir / (type + ".geojson");
-        io::write_all(p.string(), synth::world_to_geojson(map.world, &map.rendering.gt), false);
-        auto ds = open_vector(p);
-        ASSERT_TRUE(ds) << type;
-        OGRLayer* layer = ds->GetLayer(0);
-        const OGRSpatialReference* srs = layer->GetSpatialRef();
-        ASSERT_TRUE(srs) << type;
-        EXPECT_TRUE(srs->IsLocal()) << type;
-        EXPECT_FALSE(srs->IsGeographic()) << type;
-        EXPECT_EQ(srs->GetLinearUnits(nullptr), 1.0) << type;
-        // Typed: ids are integers in every feature (sam_node's GraphML id is sam_id).
-        EXPECT_EQ(field_type(layer, "id"), OFTInteger) << type;
-        EXPECT_EQ(field_type(layer, "sam_id"), OFTString) << type;
-        // Unique FIDs (the feature ids), not the per-kind ids that repeat.
-        std::set<GIntBig> fids;
-        for (auto& feat : *layer) fids.insert(feat->GetFID());
-        EXPECT_EQ(static_cast<GIntBig>(fids.size()), layer->GetFeatureCount()) << type;
+        const fs::path out = dir / type;
+        ASSERT_EQ(run(tool("sam-synth") + " -q --type " + type + " --seed 100001 --size 300 --out " + q(out) +
+                      " > /dev/null"),
+                  0);
+        const fs::path name = out / (synth::map_stem(t, 100001) + ".geojson");
+        EXPECT_FALSE(fs::exists(name)) << "no mixed-geometry file";
+        const std::map<synth::WorldLayer, OGRwkbGeometryType> want = {{synth::WorldLayer::points, wkbPoint},
+                                                                     {synth::WorldLayer::lines, wkbLineString},
+                                                                     {synth::WorldLayer::polygons, wkbMultiPolygon}};
+        for (const auto& [l, geom] : want) {
+            const fs::path p = synth::world_layer_path(name.string(), l);
+            EXPECT_EQ(p.filename().string(), synth::map_stem(t, 100001) + "." + synth::to_string(l) + ".geojson");
+            auto ds = open_vector(p);
+            ASSERT_TRUE(ds) << p;
+            ASSERT_EQ(ds->GetLayerCount(), 1) << p;
+            OGRLayer* layer = ds->GetLayer(0);
+            EXPECT_EQ(layer->GetGeomType(), geom) << p;  // not wkbUnknown ("Geometry: Unknown")
+            EXPECT_GT(layer->GetFeatureCount(), 0) << p;
+            const OGRSpatialReference* srs = layer->GetSpatialRef();
+            ASSERT_TRUE(srs) << p;
+            EXPECT_TRUE(srs->IsLocal()) << p;
+            EXPECT_FALSE(srs->IsGeographic()) << p;
+            EXPECT_EQ(srs->GetLinearUnits(nullptr), 1.0) << p;
+            // Typed fields: ids are integers in every feature kind of the layer.
+            EXPECT_EQ(field_type(layer, "id"), OFTInteger) << p;
+            EXPECT_EQ(field_type(layer, "feature"), OFTString) << p;
+            if (l == synth::WorldLayer::points) {
+                EXPECT_EQ(field_type(layer, "sam_id"), OFTString) << p;  // the GraphML node id
+                EXPECT_EQ(field_type(layer, "degree"), OFTInteger) << p;
+            } else if (l == synth::WorldLayer::lines) {
+                EXPECT_EQ(field_type(layer, "width"), OFTReal) << p;
+                EXPECT_EQ(field_type(layer, "a"), OFTInteger) << p;
+            } else {
+                EXPECT_EQ(field_type(layer, "source"), OFTString) << p;
+            }
+            // Unique FIDs (the feature ids), not the per-kind ids that repeat.
+            std::set<GIntBig> fids;
+            for (auto& feat : *layer) fids.insert(feat->GetFID());
+            EXPECT_EQ(static_cast<GIntBig>(fids.size()), layer->GetFeatureCount()) << p;
+        }
     }
 }
 

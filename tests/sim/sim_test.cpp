@@ -54,13 +54,22 @@ Robot drive_with(const SimWorld& world, Pose start, const Command& cmd, double s
 TEST(SimWorld, WorldAndGeojsonGiveTheSameGrid) {
     const auto& map = map_of(3);
     const SimWorld a = SimWorld::from_world(map.world);
-    const std::string text = sam::synth::world_to_geojson(map.world);
-    const SimWorld b = SimWorld::from_geojson(text, "x.geojson");
+    const std::string polygons = sam::synth::world_to_geojson(map.world, sam::synth::WorldLayer::polygons);
+    const std::string lines = sam::synth::world_to_geojson(map.world, sam::synth::WorldLayer::lines);
+    const SimWorld b = SimWorld::from_geojson({{"x.polygons.geojson", polygons}, {"x.lines.geojson", lines}});
     EXPECT_TRUE(a == b);
+    // The files as sam-synth writes them: load_sim_world takes the geometry's name or a layer file.
     const auto path = std::filesystem::temp_directory_path() / "sam_sim_test_world.geojson";
-    { std::ofstream(path) << text; }
+    const auto layer = [&](sam::synth::WorldLayer l) { return sam::synth::world_layer_path(path.string(), l); };
+    { std::ofstream(layer(sam::synth::WorldLayer::polygons)) << polygons; }
+    { std::ofstream(layer(sam::synth::WorldLayer::lines)) << lines; }
     EXPECT_TRUE(load_sim_world(path.string()) == a);
-    std::filesystem::remove(path);
+    EXPECT_TRUE(load_sim_world(layer(sam::synth::WorldLayer::lines)) == a);
+    // A polygons layer alone has no centre-lines (the supervisor follows bent corridors by them).
+    EXPECT_TRUE(SimWorld::from_geojson(polygons, "x.polygons.geojson").centre_lines().empty());
+    EXPECT_FALSE(a.centre_lines().empty());
+    std::filesystem::remove(layer(sam::synth::WorldLayer::polygons));
+    std::filesystem::remove(layer(sam::synth::WorldLayer::lines));
     // Every truth node lies in free space.
     for (auto v : map.rendering.gt.sam.nodes()) {
         const auto p = node_position(map.rendering.gt.sam, v);

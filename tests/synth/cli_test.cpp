@@ -133,7 +133,7 @@ TEST(SamSynthCli, RerunCompletesAnUnfinishedRun) {
     const auto dir = tmp("unfinished");
     ASSERT_EQ(run("--type sketch --seed 3 --count 3 --out " + dir).rc, 0);
     const auto complete = folder(dir);
-    ASSERT_EQ(complete.size(), 10u);
+    ASSERT_EQ(complete.size(), 16u);  // 3 maps x (png, graphml, 3 GeoJSON layers) + manifest
     // What an interrupted run leaves: some maps, no manifest.
     fs::remove(fs::path(dir) / "manifest.csv");
     fs::remove(fs::path(dir) / "sketch_000005.png");

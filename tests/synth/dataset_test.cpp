@@ -11,6 +11,7 @@
 #include "sam/io/graphml.hpp"
 #include "sam/io/image.hpp"
 #include "sam/synth/dataset.hpp"
+#include "sam/synth/geojson.hpp"
 #include "sam_test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -34,20 +35,27 @@ TEST(Dataset, WritesFilesAndManifest) {
     const auto entries = sam::synth::write_dataset(o);
     ASSERT_EQ(entries.size(), 2u);
     for (const auto& e : entries) {
-        for (const auto& f : {e.image, e.graphml, e.geometry, e.mask}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+        for (const auto& f : {e.image, e.graphml, e.mask}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+        // The geometry is its layers, one file each (NAME.geojson itself is not written).
+        EXPECT_FALSE(fs::exists(dir / e.geometry)) << e.geometry;
+        for (const auto l : sam::synth::world_layers)
+            EXPECT_TRUE(fs::exists(sam::synth::world_layer_path((dir / e.geometry).string(), l))) << e.geometry;
         const auto sam = sam::io::read_graphml((dir / e.graphml).string());
         EXPECT_TRUE(sam::validate(sam).valid());
         EXPECT_EQ(sam.num_nodes(), e.nodes);
         const auto img = sam::io::read_image((dir / e.image).string());
         EXPECT_EQ(img.cols, e.width);
         EXPECT_EQ(sam.props().image, e.image);
-        // The geometry is GeoJSON with the SAM's nodes in metres.
-        const auto j = nlohmann::json::parse(sam::io::read_all((dir / e.geometry).string()));
-        EXPECT_EQ(j["type"], "FeatureCollection");
+        // The points layer has the SAM's nodes in metres, the lines layer the corridors.
         std::size_t nodes = 0, corridors = 0;
-        for (const auto& f : j["features"]) {
-            if (f["properties"]["feature"] == "sam_node") ++nodes;
-            if (f["properties"]["feature"] == "corridor") ++corridors;
+        for (const auto l : {sam::synth::WorldLayer::points, sam::synth::WorldLayer::lines}) {
+            const auto j = nlohmann::json::parse(
+                sam::io::read_all(sam::synth::world_layer_path((dir / e.geometry).string(), l)));
+            EXPECT_EQ(j["type"], "FeatureCollection");
+            for (const auto& f : j["features"]) {
+                if (f["properties"]["feature"] == "sam_node") ++nodes;
+                if (f["properties"]["feature"] == "corridor") ++corridors;
+            }
         }
         EXPECT_EQ(nodes, e.nodes);
         EXPECT_GT(corridors, 0u);
@@ -81,7 +89,7 @@ TEST(Dataset, RerunIsByteIdentical) {
             EXPECT_EQ(sam::io::read_all(f.path().string()), sam::io::read_all((b / f.path().filename()).string()))
                 << f.path().filename();
         }
-        EXPECT_EQ(files, 9u);
+        EXPECT_EQ(files, 13u);  // 2 maps x (png, graphml, mask, 3 GeoJSON layers) + manifest
     }
 }
 
@@ -124,13 +132,15 @@ TEST(Dataset, SatelliteGeoTiffAndOsm) {
     const OGRSpatialReference* srs = ds->GetSpatialRef();
     ASSERT_NE(srs, nullptr);
     EXPECT_STREQ(srs->GetAuthorityCode(nullptr), "32648");
-    // A node's pixel through the GeoTIFF geotransform = UTM origin + its world metres.
+    // A node's pixel through the GeoTIFF geotransform = UTM origin + its world metres; the
+    // geotransform maps pixel corners, node x/y are pixel centres (docs/osm.md).
     const std::string origin = sam.props().extra.at("utm_origin");
     const double e0 = std::stod(origin.substr(0, origin.find(' '))), n0 = std::stod(origin.substr(origin.find(' ') + 1));
     for (auto v : sam.nodes()) {
         const auto& n = sam.node(v);
-        EXPECT_NEAR(gt[0] + gt[1] * n.x + gt[2] * n.y, e0 + *n.geo_x, 1e-6);
-        EXPECT_NEAR(gt[3] + gt[4] * n.x + gt[5] * n.y, n0 + *n.geo_y, 1e-6);
+        const double u = n.x + 0.5, w = n.y + 0.5;
+        EXPECT_NEAR(gt[0] + gt[1] * u + gt[2] * w, e0 + *n.geo_x, 1e-6);
+        EXPECT_NEAR(gt[3] + gt[4] * u + gt[5] * w, n0 + *n.geo_y, 1e-6);
     }
     GDALClose(ds);
     const std::string osm = sam::io::read_all((dir / e.osm).string());

@@ -54,7 +54,9 @@ TEST_P(RenderPerType, SameSeedSameBytes) {
         EXPECT_EQ(png(a.rendering.image), png(b.rendering.image));
         EXPECT_EQ(png(a.rendering.free_mask), png(b.rendering.free_mask));
         EXPECT_EQ(sam::io::to_graphml(a.rendering.gt.sam), sam::io::to_graphml(b.rendering.gt.sam));
-        EXPECT_EQ(sam::synth::world_to_geojson(a.world, &a.rendering.gt), sam::synth::world_to_geojson(b.world, &b.rendering.gt));
+        for (const auto l : sam::synth::world_layers)
+            EXPECT_EQ(sam::synth::world_to_geojson(a.world, l, &a.rendering.gt),
+                      sam::synth::world_to_geojson(b.world, l, &b.rendering.gt));
     }
 }
 
@@ -95,12 +97,14 @@ TEST(Render, SketchIsWarpedFloorplanIsNot) {
     EXPECT_FALSE(f.rendering.transform.warped());
     EXPECT_TRUE(f.rendering.gt.sam.props().geotransform.has_value());
     EXPECT_FALSE(s.rendering.gt.sam.props().geotransform.has_value());
-    // Pixel -> world through the floor-plan's geotransform lands on the node's world position.
+    // Pixel -> world through the floor-plan's geotransform lands on the node's world position
+    // (GDAL's geotransform maps pixel corners, node x/y are pixel centres: docs/osm.md).
     const auto& g = *f.rendering.gt.sam.props().geotransform;
     for (auto v : f.rendering.gt.sam.nodes()) {
         const auto& n = f.rendering.gt.sam.node(v);
-        EXPECT_NEAR(g[0] + g[1] * n.x + g[2] * n.y, *n.geo_x, 1e-6);
-        EXPECT_NEAR(g[3] + g[4] * n.x + g[5] * n.y, *n.geo_y, 1e-6);
+        const double u = n.x + 0.5, w = n.y + 0.5;
+        EXPECT_NEAR(g[0] + g[1] * u + g[2] * w, *n.geo_x, 1e-6);
+        EXPECT_NEAR(g[3] + g[4] * u + g[5] * w, *n.geo_y, 1e-6);
     }
 }
 

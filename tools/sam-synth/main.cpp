@@ -7,8 +7,10 @@
 
 int main(int argc, char** argv) {
     CLI::App app{"Synthetic maps with exact ground-truth Scene Action Maps: floor-plans, hand-drawn sketches and\n"
-                 "satellite-like images of generated worlds. Writes per map <type>_<seed>.png, .graphml, .geojson\n"
-                 "(and _mask.png with --masks) plus manifest.csv into --out, and prints the manifest on stdout.\n"
+                 "satellite-like images of generated worlds. Writes per map <type>_<seed>.png, .graphml, the world\n"
+                 "geometry in metres as one GeoJSON layer per geometry type (.points.geojson, .lines.geojson,\n"
+                 ".polygons.geojson) and _mask.png with --masks, plus manifest.csv into --out, and prints the\n"
+                 "manifest on stdout.\n"
                  "manifest.csv is written last and marks a complete dataset; a folder without it holds an\n"
                  "unfinished (interrupted) run, which a rerun completes without --overwrite.\n"
                  "Deterministic: the same type, seed and size give byte-identical files.\n"

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sam/error.hpp"
+#include "sam/io/geojson.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/xml.hpp"
 #include "sam/osm/osm.hpp"
@@ -79,11 +80,7 @@ const char* to_string(GeoLayer layer) {
 }
 
 std::string geojson_layer_path(const std::string& path, GeoLayer layer) {
-    std::string stem = path;
-    const std::string ext = ".geojson";
-    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0)
-        stem.resize(stem.size() - ext.size());
-    return stem + "." + to_string(layer) + ext;
+    return io::geojson_layer_path(path, to_string(layer));
 }
 
 std::string to_geojson(const Sam& sam, GeoLayer layer) {

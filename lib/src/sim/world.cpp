@@ -69,59 +69,75 @@ SimWorld::SimWorld(const std::vector<Polygon>& free_polygons, double x0, double 
 }
 
 SimWorld SimWorld::from_world(const synth::World& world, double resolution) {
-    return from_geojson(synth::world_to_geojson(world), "world " + std::to_string(world.seed), resolution);
+    const std::string name = "world " + std::to_string(world.seed);
+    return from_geojson({{name + " polygons", synth::world_to_geojson(world, synth::WorldLayer::polygons)},
+                         {name + " lines", synth::world_to_geojson(world, synth::WorldLayer::lines)}},
+                        resolution);
 }
 
 SimWorld SimWorld::from_geojson(const std::string& text, const std::string& name, double resolution) {
-    Json root;
-    try {
-        root = Json::parse(text);
-    } catch (const Json::parse_error& e) {
-        throw FormatError(name, 0, std::string("not JSON: ") + e.what());
-    }
-    if (!root.is_object() || root.value("type", "") != "FeatureCollection" || !root.contains("features") ||
-        !root["features"].is_array())
-        throw FormatError(name, 0, "not a GeoJSON FeatureCollection");
-    if (!root.contains("sam_synth") || !root["sam_synth"].is_object())
-        throw FormatError(name, 0, "no \"sam_synth\" member (not sam-synth geometry)");
-    const Json& meta = root["sam_synth"];
-    if (!meta.contains("extent") || !meta["extent"].is_array() || meta["extent"].size() != 4)
-        throw FormatError(name, 0, "sam_synth.extent is not [x0, y0, x1, y1]");
+    return from_geojson({{name, text}}, resolution);
+}
+
+SimWorld SimWorld::from_geojson(const std::vector<GeoJsonText>& layers, double resolution) {
+    if (layers.empty()) throw Error("sim: no GeoJSON layers");
     std::array<double, 4> ext{};
-    for (std::size_t i = 0; i < 4; ++i) {
-        if (!meta["extent"][i].is_number()) throw FormatError(name, 0, "sam_synth.extent is not numeric");
-        ext[i] = meta["extent"][i].get<double>();
-    }
     std::vector<Polygon> polys;
     std::vector<std::vector<Vec2>> lines;
-    for (const auto& f : root["features"]) {
-        if (!f.is_object() || !f.contains("properties") || !f.contains("geometry") || !f["geometry"].is_object())
-            throw FormatError(name, 0, "feature without properties or geometry");
-        const std::string feature = f["properties"].value("feature", "");
-        const Json& g = f["geometry"];
-        const std::string type = g.value("type", "");
-        if (!g.contains("coordinates")) throw FormatError(name, 0, "feature '" + feature + "' has no coordinates");
-        const Json& c = g["coordinates"];
-        if (feature == "free_space" || feature == "room" || feature == "door") {
-            if (type == "Polygon") {
-                if (!c.is_array() || c.empty()) throw FormatError(name, 0, "empty polygon in '" + feature + "'");
-                polys.push_back(parse_ring(c[0], name));
-            } else if (type == "MultiPolygon") {
-                if (!c.is_array()) throw FormatError(name, 0, "bad MultiPolygon in '" + feature + "'");
-                for (const auto& poly : c) {
-                    if (!poly.is_array() || poly.empty()) throw FormatError(name, 0, "empty polygon in '" + feature + "'");
-                    polys.push_back(parse_ring(poly[0], name));
+    for (std::size_t li = 0; li < layers.size(); ++li) {
+        const std::string& name = layers[li].name;
+        const std::string& text = layers[li].text;
+        Json root;
+        try {
+            root = Json::parse(text);
+        } catch (const Json::parse_error& e) {
+            throw FormatError(name, 0, std::string("not JSON: ") + e.what());
+        }
+        if (!root.is_object() || root.value("type", "") != "FeatureCollection" || !root.contains("features") ||
+            !root["features"].is_array())
+            throw FormatError(name, 0, "not a GeoJSON FeatureCollection");
+        if (!root.contains("sam_synth") || !root["sam_synth"].is_object())
+            throw FormatError(name, 0, "no \"sam_synth\" member (not sam-synth geometry)");
+        const Json& meta = root["sam_synth"];
+        if (!meta.contains("extent") || !meta["extent"].is_array() || meta["extent"].size() != 4)
+            throw FormatError(name, 0, "sam_synth.extent is not [x0, y0, x1, y1]");
+        for (std::size_t i = 0; i < 4; ++i) {
+            if (!meta["extent"][i].is_number()) throw FormatError(name, 0, "sam_synth.extent is not numeric");
+            if (li == 0) ext[i] = meta["extent"][i].get<double>();
+        }
+        for (const auto& f : root["features"]) {
+            if (!f.is_object() || !f.contains("properties") || !f.contains("geometry") || !f["geometry"].is_object())
+                throw FormatError(name, 0, "feature without properties or geometry");
+            const std::string feature = f["properties"].value("feature", "");
+            const Json& g = f["geometry"];
+            const std::string type = g.value("type", "");
+            if (!g.contains("coordinates")) throw FormatError(name, 0, "feature '" + feature + "' has no coordinates");
+            const Json& c = g["coordinates"];
+            if (feature == "free_space" || feature == "room" || feature == "door") {
+                if (type == "Polygon") {
+                    if (!c.is_array() || c.empty()) throw FormatError(name, 0, "empty polygon in '" + feature + "'");
+                    polys.push_back(parse_ring(c[0], name));
+                } else if (type == "MultiPolygon") {
+                    if (!c.is_array()) throw FormatError(name, 0, "bad MultiPolygon in '" + feature + "'");
+                    for (const auto& poly : c) {
+                        if (!poly.is_array() || poly.empty()) throw FormatError(name, 0, "empty polygon in '" + feature + "'");
+                        polys.push_back(parse_ring(poly[0], name));
+                    }
+                } else {
+                    throw FormatError(name, 0, "feature '" + feature + "' has geometry " + type + ", expected a polygon");
                 }
-            } else {
-                throw FormatError(name, 0, "feature '" + feature + "' has geometry " + type + ", expected a polygon");
+            } else if ((feature == "corridor" || feature == "road") && type == "LineString") {
+                std::vector<Vec2> line;
+                for (const auto& p : c) line.push_back(parse_point(p, name));
+                lines.push_back(std::move(line));
             }
-        } else if ((feature == "corridor" || feature == "road") && type == "LineString") {
-            std::vector<Vec2> line;
-            for (const auto& p : c) line.push_back(parse_point(p, name));
-            lines.push_back(std::move(line));
         }
     }
-    if (polys.empty()) throw FormatError(name, 0, "no free_space / room / door polygons");
+    if (polys.empty()) {
+        std::string names;
+        for (const auto& l : layers) names += (names.empty() ? "" : ", ") + l.name;
+        throw FormatError(names, 0, "no free_space / room / door polygons");
+    }
     return SimWorld(polys, ext[0], ext[1], ext[2], ext[3], std::move(lines), resolution);
 }
 
@@ -192,7 +208,22 @@ bool operator==(const SimWorld& a, const SimWorld& b) {
 }
 
 SimWorld load_sim_world(const std::string& path, double resolution) {
-    return SimWorld::from_geojson(io::read_all(path), io::display_name(path), resolution);
+    if (path == "-") return SimWorld::from_geojson(io::read_all(path), io::display_name(path), resolution);
+    // The geometry's name: path less a layer's ending.
+    std::string base = path;
+    for (const synth::WorldLayer l : synth::world_layers) {
+        const std::string end = std::string(".") + synth::to_string(l) + ".geojson";
+        if (base.size() > end.size() && base.compare(base.size() - end.size(), end.size(), end) == 0) {
+            base.resize(base.size() - end.size());
+            break;
+        }
+    }
+    std::vector<SimWorld::GeoJsonText> layers;
+    for (const synth::WorldLayer l : {synth::WorldLayer::polygons, synth::WorldLayer::lines}) {
+        const std::string p = synth::world_layer_path(base, l);
+        layers.push_back({io::display_name(p), io::read_all(p)});
+    }
+    return SimWorld::from_geojson(layers, resolution);
 }
 
 }  // namespace sam::sim

@@ -57,15 +57,7 @@ GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions&
     p.image = image_name.empty() ? map_stem(type, seed) + ".png" : image_name;
     p.crs = local_crs_wkt();
     const Transform& T = m.rendering.transform;
-    if (!T.warped()) {
-        // Pixel -> world is affine: invert the world -> pixel map sampled at three points.
-        const Vec2 o = T.to_pixel({0, 0}), ex = T.to_pixel({1, 0}) - o, ey = T.to_pixel({0, 1}) - o;
-        Eigen::Matrix2d A;
-        A << ex.x(), ey.x(), ex.y(), ey.y();
-        const Eigen::Matrix2d inv = A.inverse();
-        const Eigen::Vector2d w0 = -inv * o;
-        p.geotransform = std::array<double, 6>{w0.x(), inv(0, 0), inv(0, 1), w0.y(), inv(1, 0), inv(1, 1)};
-    }
+    if (!T.warped()) p.geotransform = world_geotransform(T);
     if (type == MapType::satellite) {
         const GeoReference g = georeference_for(m.world);
         p.extra["utm_epsg"] = std::to_string(g.epsg);
@@ -141,7 +133,9 @@ std::vector<DatasetEntry> write_dataset(const DatasetOptions& o, const std::func
         // Files of an unfinished run in this folder are replaced (see above).
         io::write_image(m.rendering.image, (dir / e.image).string(), true);
         io::write_graphml(sam, (dir / e.graphml).string(), true);
-        io::write_all((dir / e.geometry).string(), world_to_geojson(m.world, &m.rendering.gt), true);
+        for (const WorldLayer l : world_layers)
+            io::write_all(world_layer_path((dir / e.geometry).string(), l), world_to_geojson(m.world, l, &m.rendering.gt),
+                          true);
         if (o.masks) io::write_image(m.rendering.free_mask, (dir / e.mask).string(), true);
         if (o.georef) {
             e.geotiff = stem + ".tif";

@@ -5,6 +5,7 @@
 #include <memory>
 #include <sstream>
 
+#include <Eigen/Dense>
 #include <cpl_vsi.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
@@ -35,6 +36,18 @@ std::string wkt_of(int epsg) {
 
 }  // namespace
 
+std::array<double, 6> world_geotransform(const Transform& T) {
+    if (T.warped()) throw Error("synth: a warped rendering has no geotransform");
+    // Pixel -> world is affine: invert the world -> pixel map sampled at three points.
+    const Vec2 o = T.to_pixel({0, 0}), ex = T.to_pixel({1, 0}) - o, ey = T.to_pixel({0, 1}) - o;
+    Eigen::Matrix2d A;
+    A << ex.x(), ey.x(), ex.y(), ey.y();
+    const Eigen::Matrix2d inv = A.inverse();
+    // world = inv (centre - o) with centre = corner - (0.5, 0.5).
+    const Eigen::Vector2d w0 = -inv * (o + Eigen::Vector2d(0.5, 0.5));
+    return {w0.x(), inv(0, 0), inv(0, 1), w0.y(), inv(1, 0), inv(1, 1)};
+}
+
 void write_geotiff(const cv::Mat& image, const Transform& T, const World& w, const GeoReference& ref,
                    const std::string& path, bool overwrite) {
     if (T.warped() || T.rotated()) throw Error("synth: a GeoTIFF needs a north-up, un-warped rendering");
@@ -49,11 +62,11 @@ void write_geotiff(const cv::Mat& image, const Transform& T, const World& w, con
     const char* opts[] = {"COMPRESS=DEFLATE", "PHOTOMETRIC=RGB", nullptr};
     GDALDataset* ds = drv->Create(name, image.cols, image.rows, 3, GDT_Byte, const_cast<char**>(opts));
     if (!ds) throw IoError(path + ": cannot create GeoTIFF");
-    // pixel (col, row) -> world: x = col / s, y = height - row / s (T is north_up).
-    const Vec2 o = T.to_pixel({0, 0});
-    const double s = T.scale();
-    double gt[6] = {ref.easting0 - o.x() / s, 1.0 / s, 0.0, ref.northing0 + o.y() / s, 0.0, -1.0 / s};
-    ds->SetGeoTransform(gt);
+    // The GraphML's geotransform (pixel corners -> world metres) moved to the UTM origin.
+    std::array<double, 6> gt = world_geotransform(T);
+    gt[0] += ref.easting0;
+    gt[3] += ref.northing0;
+    ds->SetGeoTransform(gt.data());
     ds->SetProjection(wkt_of(ref.epsg).c_str());
     std::vector<unsigned char> band(static_cast<std::size_t>(image.cols) * static_cast<std::size_t>(image.rows));
     bool ok = true;

@@ -1,7 +1,7 @@
 // The simulator's world: free space of a synthetic world rasterised to an occupancy grid with a
 // clearance map, and the geometric queries the sensor, the robot and the supervisor need.
 //
-// Coordinates: world metres, x east, y north (as in sam/synth and the .geojson files).
+// Coordinates: world metres, x east, y north (as in sam/synth and its .geojson layer files).
 #pragma once
 
 #include <string>
@@ -28,10 +28,18 @@ public:
     SimWorld(const std::vector<Polygon>& free_polygons, double x0, double y0, double x1, double y1,
              std::vector<std::vector<Vec2>> centre_lines = {}, double resolution = default_resolution);
 
-    // The free space of a generated world, via its GeoJSON (so that a world and its .geojson file
-    // give identical grids).
+    // The free space of a generated world, via its GeoJSON layers (so that a world and its
+    // .geojson files give identical grids).
     static SimWorld from_world(const synth::World& world, double resolution = default_resolution);
-    // Parses sam-synth GeoJSON text; `name` (a file name) is used in FormatError messages.
+    // Parses sam-synth GeoJSON layers (docs/synth.md, "Geometry files"): the free-space polygons
+    // (free_space, room, door) and corridor centre-lines of every layer given, the extent of
+    // the first; `name` (a file name) is used in FormatError messages.
+    struct GeoJsonText {
+        std::string name;
+        std::string text;
+    };
+    static SimWorld from_geojson(const std::vector<GeoJsonText>& layers, double resolution = default_resolution);
+    // One FeatureCollection text (the polygons layer, or any collection holding them).
     static SimWorld from_geojson(const std::string& text, const std::string& name,
                                  double resolution = default_resolution);
 
@@ -74,8 +82,10 @@ private:
     std::vector<std::vector<Vec2>> m_lines;
 };
 
-// Reads a sam-synth .geojson file (docs/synth.md, "Geometry file"). Throws IoError when it cannot
-// be read, FormatError naming the file when it is not sam-synth geometry.
+// Reads a sam-synth world geometry (docs/synth.md, "Geometry files"): path is its name
+// (NAME.geojson, as in the manifest) or one of its layer files; reads NAME.polygons.geojson and
+// NAME.lines.geojson. Throws IoError when one cannot be read, FormatError naming the file when
+// it is not sam-synth geometry.
 SimWorld load_sim_world(const std::string& path, double resolution = SimWorld::default_resolution);
 
 }  // namespace sam::sim

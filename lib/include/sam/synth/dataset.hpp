@@ -37,7 +37,9 @@ struct DatasetOptions {
 };
 
 struct DatasetEntry {
-    std::string image, graphml, geometry, mask;  // file names relative to out_dir
+    // File names relative to out_dir; geometry is the world geometry's name "<stem>.geojson",
+    // written as its layers (world_layer_path: <stem>.points/.lines/.polygons.geojson).
+    std::string image, graphml, geometry, mask;
     std::string geotiff, osm;                    // with georef
     std::uint64_t seed = 0;
     MapType type = MapType::sketch;
@@ -48,7 +50,7 @@ struct DatasetEntry {
 // File stem of a map: "<type>_<seed, 6+ digits>".
 std::string map_stem(MapType type, std::uint64_t seed);
 
-// Writes every map (PNG, GraphML, GeoJSON [, mask PNG] [, GeoTIFF, OSM]) and, last,
+// Writes every map (PNG, GraphML, GeoJSON layers [, mask PNG] [, GeoTIFF, OSM]) and, last,
 // DIR/manifest.csv (columns: image,graphml,geometry,mask,seed,type,width,height,nodes,edges,
 // geotiff,osm; optional files empty when not written). Creates out_dir. Each file is
 // written atomically. The manifest marks a complete dataset: an existing one is an IoError

@@ -2,6 +2,7 @@
 // of the roads, in a real CRS (WGS 84 / UTM zone 48N, EPSG:32648, the reference crops' zone).
 #pragma once
 
+#include <array>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -20,6 +21,12 @@ struct GeoReference {
 
 // A deterministic placement inside Singapore's part of UTM 48N, varying with the seed.
 GeoReference georeference_for(const World& world);
+
+// The GDAL geotransform (pixel corner -> world metres) of an un-warped rendering transform.
+// Node pixels follow the project's convention (docs/osm.md): (x, y) is a pixel centre and
+// the geotransform maps pixel corners, so GT(x + 0.5, y + 0.5) is the world point that T maps
+// to (x, y), the point a node's geo_x/geo_y hold. Throws Error when transform is warped.
+std::array<double, 6> world_geotransform(const Transform& transform);
 
 // Writes image (8-bit BGR) as an RGB GeoTIFF whose geotransform and CRS follow the north-up
 // rendering transform T and ref. Encoded in memory, written atomically with io::write_all;
