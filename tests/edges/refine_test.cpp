@@ -495,6 +495,124 @@ TEST(DropIsolated, EmptySam) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// complete_corridors
+
+// Two junction arms, a at x = 50 and b at x = 300 on y = 100, each with a go-forward edge away
+// from the other in slot 0 (to w and z): their slot 1 faces the other down an empty corridor.
+class Corridors : public ::testing::Test {
+protected:
+    void SetUp() override {
+        a = s.add_node(NodeKind::changepoint, 50, 100, "a");
+        b = s.add_node(NodeKind::changepoint, 300, 100, "b");
+        const auto w = s.add_node(NodeKind::changepoint, 10, 100, "w");
+        const auto z = s.add_node(NodeKind::changepoint, 340, 100, "z");
+        s.add_edge(a, w, fwd, 0, "aw");
+        s.add_edge(w, a, fwd, 0, "wa");
+        s.add_edge(b, z, fwd, 0, "bz");
+        s.add_edge(z, b, fwd, 0, "zb");
+    }
+    std::size_t run(const cv::Mat& m, const CorridorOptions& o = {}) { return complete_corridors(s, FreeSpace(m), o); }
+    bool joined(NodeId u, NodeId v) const { return s.find_edge(u, v).has_value(); }
+    Sam s{BehaviourSet::decision()};
+    const int fwd = 1;
+    NodeId a{}, b{};
+    cv::Mat map = paper(400, 200);
+};
+
+TEST_F(Corridors, FacingArmsAreJoinedBothWaysInTheirOpenSlots) {
+    EXPECT_EQ(run(map), 2u);
+    const auto ab = s.find_edge(a, b), ba = s.find_edge(b, a);
+    ASSERT_TRUE(ab && ba);
+    EXPECT_EQ(s.edge(*ab).behaviour, fwd);
+    EXPECT_EQ(s.edge(*ab).slot, 1);
+    EXPECT_EQ(s.edge(*ba).behaviour, fwd);
+    EXPECT_EQ(s.edge(*ba).slot, 1);
+    EXPECT_EQ(s.edge(*ab).id, "c0");
+    EXPECT_EQ(s.edge(*ba).id, "c0r");
+    EXPECT_EQ(run(map), 0u);  // both slots now have their go-forward edge
+}
+
+TEST_F(Corridors, AWallAcrossTheCorridorBlocks) {
+    cv::line(map, {175, 0}, {175, 199}, cv::Scalar(0), 1);
+    EXPECT_EQ(run(map), 0u);
+    EXPECT_FALSE(joined(a, b));
+}
+
+TEST_F(Corridors, InkByAnEndDoesNotCount) {
+    cv::line(map, {54, 90}, {54, 110}, cv::Scalar(0), 1);  // 4 px from a, inside end_skip_px
+    CorridorOptions o;
+    o.end_skip_px = 0;
+    EXPECT_EQ(run(map, o), 0u);
+    EXPECT_EQ(run(map), 2u);
+}
+
+TEST_F(Corridors, ANodeOnTheLineTakesItsPlace) {
+    s.add_node(NodeKind::changepoint, 175, 105, "m");  // 5 px off the line
+    EXPECT_EQ(run(map), 0u);
+    CorridorOptions o;
+    o.node_clearance_px = 4;
+    EXPECT_EQ(run(map, o), 2u);
+}
+
+TEST_F(Corridors, ASlotWithAGoForwardEdgeIsTaken) {
+    const auto q = s.add_node(NodeKind::changepoint, 50, 10, "q");
+    s.add_edge(a, q, fwd, 1, "aq");  // a's slot 1 already goes forward (north)
+    EXPECT_EQ(run(map), 0u);
+}
+
+TEST_F(Corridors, HeadingsMustFaceEachOther) {
+    // b and z move 150 px down: the line a -> b is 31 degrees off a's heading and b's.
+    s.node(b).y = 250;
+    s.node(*s.find_node("z")).y = 250;
+    CorridorOptions o;
+    o.max_angle_deg = 30;
+    EXPECT_EQ(run(paper(400, 300), o), 0u);
+    o.max_angle_deg = 35;
+    EXPECT_EQ(run(paper(400, 300), o), 2u);
+}
+
+TEST_F(Corridors, AHeadingFromTurnsAlone) {
+    // c's only edge is a turn-left to the north in slot 0: heading east (left of east is north).
+    Sam t(BehaviourSet::decision());
+    const auto c = t.add_node(NodeKind::changepoint, 50, 100, "c");
+    const auto n = t.add_node(NodeKind::changepoint, 50, 60, "n");
+    const auto d = t.add_node(NodeKind::destination, 300, 100, "d");
+    t.add_edge(c, n, 0, 0, "cn");
+    t.add_edge(n, c, 2, 0, "nc");
+    EXPECT_EQ(complete_corridors(t, FreeSpace(map)), 2u);
+    const auto cd = t.find_edge(c, d);
+    ASSERT_TRUE(cd);
+    EXPECT_EQ(t.edge(*cd).slot, 0);
+    ASSERT_TRUE(t.find_edge(d, c));
+    // A destination with an edge already, or a changepoint without any, takes no part.
+    Sam u(BehaviourSet::decision());
+    u.add_node(NodeKind::changepoint, 50, 100, "lonely");
+    u.add_node(NodeKind::destination, 300, 100, "d");
+    EXPECT_EQ(complete_corridors(u, FreeSpace(map)), 0u);
+}
+
+TEST_F(Corridors, ShortestPairFirst) {
+    // A third corridor between them, c -> e at y = 140 (slot 0 east at c, west at e): e faces b
+    // (72 px) and c faces a (155 px), so the two short pairs are joined and a -> b (250 px) not.
+    const auto c = s.add_node(NodeKind::changepoint, 200, 140, "c");
+    const auto e = s.add_node(NodeKind::changepoint, 240, 140, "e");
+    s.add_edge(c, e, fwd, 0, "ce");
+    s.add_edge(e, c, fwd, 0, "ec");
+    EXPECT_EQ(run(map), 4u);
+    EXPECT_TRUE(joined(a, c));
+    EXPECT_TRUE(joined(e, b));
+    EXPECT_FALSE(joined(a, b));
+    EXPECT_EQ(s.edge(*s.find_edge(b, e)).id, "c0");  // the shorter pair first (from the lower index)
+}
+
+TEST_F(Corridors, RejectsBadOptionsAndNeedsAMap) {
+    CorridorOptions o;
+    o.max_angle_deg = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_THROW(run(map, o), std::invalid_argument);
+    EXPECT_EQ(complete_corridors(s, FreeSpace()), 0u);
+}
+
+// ---------------------------------------------------------------------------------------------
 
 TEST(RefineDefaults, SatelliteHasNoFreeSpaceCheck) {
     EXPECT_EQ(refine_defaults("satellite").max_detour, 0.0);
@@ -503,6 +621,8 @@ TEST(RefineDefaults, SatelliteHasNoFreeSpaceCheck) {
     EXPECT_GT(refine_defaults("floorplan").max_detour, 0.0);
     EXPECT_FALSE(refine_defaults("sketch").turn_sides);  // measured neutral: opt-in
     EXPECT_TRUE(refine_defaults("sketch").drop_isolated);
+    EXPECT_TRUE(refine_defaults("sketch").corridors);
+    EXPECT_FALSE(refine_defaults("satellite").corridors);
     // Floor-plans: only walls are ink (door swings and hatching are lighter).
     EXPECT_LT(refine_defaults("floorplan").space.ink_threshold, refine_defaults("sketch").space.ink_threshold);
 }

@@ -32,6 +32,8 @@ void add_edge_options(CLI::App& app, EdgeStageOptions& o) {
         ->check(CLI::Range(0, 255));
     app.add_flag("--turn-check", o.turn_check,
                  "Swap turn-left/turn-right labels that lie on the other side of the node's heading");
+    app.add_flag("--no-corridors", o.no_corridors,
+                 "Do not join nodes that face each other down a free straight corridor with go-forward edges");
     app.add_flag("--keep-isolated", o.keep_isolated, "Keep predicted changepoints that no edge reaches");
     app.add_flag("--no-refine", o.no_refine, "No post-processing beyond the structural constraint (the options above off)");
 }
@@ -92,7 +94,9 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
     if (o.ink_threshold >= 0) ro.space.ink_threshold = o.ink_threshold;
     if (o.turn_check) ro.turn_sides = true;
     if (o.keep_isolated || !o.nodes_from.empty()) ro.drop_isolated = false;
+    if (o.no_corridors) ro.corridors = false;
     if (o.no_refine) {
+        ro.corridors = false;
         ro.max_detour = 0;
         ro.turn_sides = false;
         ro.drop_isolated = false;
@@ -112,11 +116,13 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
     }
     const auto st = edges::predict_edges(model, image, sam, po);
     const std::size_t relabelled = ro.turn_sides ? edges::correct_turn_sides(sam, ro.side_threshold) : 0;
+    // After the free-space check, so only where the map's ink bounds the paths.
+    const std::size_t corridors = ro.corridors && po.free_space ? edges::complete_corridors(sam, space, ro.corridor) : 0;
     const std::size_t isolated = ro.drop_isolated ? edges::drop_isolated_changepoints(sam) : 0;
     std::ostringstream msg;
     msg << st.predicted << " edges predicted, " << st.reverse_added << " reverse edges added, " << st.removed
         << " removed by the structural constraint; " << st.blocked << " candidates through ink dropped, " << relabelled
-        << " turn sides corrected, " << isolated << " changepoints without edges dropped";
+        << " turn sides corrected, " << corridors << " corridor edges added, " << isolated << " changepoints without edges dropped";
     cli::log(1, msg.str());
     nlohmann::json windows = nlohmann::json::array();
     for (const auto& s : model.model->scale_options()) windows.push_back(s.crop.window);
@@ -139,6 +145,8 @@ void run_edge_stage(const cv::Mat& image, Sam& sam, const EdgeStageOptions& o, c
                          {"blocked", st.blocked},
                          {"turn_sides", ro.turn_sides},
                          {"turn_sides_corrected", relabelled},
+                         {"corridors", ro.corridors && po.free_space != nullptr},
+                         {"corridor_edges_added", corridors},
                          {"drop_isolated", ro.drop_isolated},
                          {"isolated_dropped", isolated}}}};
     if (!o.nodes_from.empty()) params["nodes_from"] = std::filesystem::path(o.nodes_from).filename().string();

@@ -30,6 +30,7 @@ struct EdgeStageOptions {
     int ink_threshold = -1;
     bool turn_check = false;
     bool keep_isolated = false;
+    bool no_corridors = false;
     bool no_refine = false;       // none of them
 };
 

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <queue>
+#include <set>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -159,6 +162,7 @@ RefineOptions refine_defaults(std::string_view map_type) {
         // With no free-space check nothing new leaves a changepoint alone, and on TuasSouth3 the
         // two that were had true ones under them (A recall .602 -> .592).
         o.drop_isolated = false;
+        o.corridors = false;
     }
     if (map_type == "floorplan") o.space.ink_threshold = 50;
     return o;
@@ -200,6 +204,147 @@ std::size_t correct_turn_sides(Sam& sam, double side_threshold) {
         }
     }
     return changed;
+}
+
+namespace {
+struct Dir {
+    double x = 0.0, y = 0.0;
+};
+Dir unit(double x, double y) {
+    const double n = std::hypot(x, y);
+    return n > 0 ? Dir{x / n, y / n} : Dir{};
+}
+}  // namespace
+
+std::size_t complete_corridors(Sam& sam, const FreeSpace& space, const CorridorOptions& o) {
+    if (!(o.max_angle_deg >= 0) || !(o.end_skip_px >= 0) || !(o.node_clearance_px >= 0))
+        throw std::invalid_argument("corridor completion: option out of range");
+    const auto& set = sam.behaviours();
+    const int fwd = set.index_of("go-forward"), left = set.index_of("turn-left"), right = set.index_of("turn-right");
+    if (fwd < 0 || space.empty()) return 0;
+    auto& g = sam.graph();
+    std::vector<NodeId> verts;
+    for (auto v : sam.nodes()) verts.push_back(v);
+    const std::size_t n = verts.size();
+    std::vector<cv::Point2d> at(n);
+    std::vector<bool> dest(n), has_out(n), open_fwd(2 * n, true);
+    std::vector<std::optional<Dir>> heading(2 * n);  // per node and slot
+    std::map<NodeId, std::size_t> index;
+    for (std::size_t i = 0; i < n; ++i) index[verts[i]] = i;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& p = sam.node(verts[i]);
+        at[i] = {p.x, p.y};
+        dest[i] = p.kind == NodeKind::destination;
+        double sx[2] = {0, 0}, sy[2] = {0, 0};
+        bool any[2] = {false, false};
+        for (auto e : boost::make_iterator_range(boost::out_edges(verts[i], g))) {
+            has_out[i] = true;
+            const auto& ep = sam.edge(e);
+            if (ep.slot < 0 || ep.slot > 1) continue;
+            const auto& q = sam.node(boost::target(e, g));
+            const Dir t = unit(q.x - p.x, q.y - p.y);
+            // Image y points down: a turn-left target lies at (hy, -hx) of heading h.
+            Dir h;
+            if (ep.behaviour == fwd) {
+                h = {2 * t.x, 2 * t.y};
+                open_fwd[2 * i + static_cast<std::size_t>(ep.slot)] = false;
+            } else if (ep.behaviour == left) {
+                h = {-t.y, t.x};
+            } else if (ep.behaviour == right) {
+                h = {t.y, -t.x};
+            } else {
+                continue;
+            }
+            sx[ep.slot] += h.x;
+            sy[ep.slot] += h.y;
+            any[ep.slot] = true;
+        }
+        for (int s = 0; s < 2; ++s) {
+            const int from = any[s] ? s : 1 - s;
+            if (!any[from]) continue;
+            const double sign = from == s ? 1.0 : -1.0;
+            const Dir h = unit(sign * sx[from], sign * sy[from]);
+            if (h.x != 0 || h.y != 0) heading[2 * i + static_cast<std::size_t>(s)] = h;
+        }
+    }
+    const double min_cos = std::cos(o.max_angle_deg * std::acos(-1.0) / 180.0);
+    // The slot of node i that may take a go-forward edge in direction d, or -1.
+    auto open_slot = [&](std::size_t i, Dir d) {
+        if (dest[i]) return has_out[i] ? -1 : 0;
+        if (!has_out[i]) return -1;
+        int best = -1;
+        double best_cos = -2;
+        for (int s = 0; s < 2; ++s) {
+            const auto k = 2 * i + static_cast<std::size_t>(s);
+            if (!open_fwd[k] || !heading[k]) continue;
+            const double c = heading[k]->x * d.x + heading[k]->y * d.y;
+            if (c >= min_cos && c > best_cos) {
+                best = s;
+                best_cos = c;
+            }
+        }
+        return best;
+    };
+    std::set<std::pair<std::size_t, std::size_t>> linked;
+    for (auto e : boost::make_iterator_range(boost::edges(g)))
+        linked.insert(std::minmax(index[boost::source(e, g)], index[boost::target(e, g)]));
+    struct Pair {
+        double length;
+        std::size_t a, b;
+        bool operator<(const Pair& o) const { return std::tie(length, a, b) < std::tie(o.length, o.a, o.b); }
+    };
+    std::vector<Pair> pairs;
+    for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = a + 1; b < n; ++b) {
+            if (dest[a] && dest[b]) continue;
+            const double len = std::hypot(at[b].x - at[a].x, at[b].y - at[a].y);
+            if (!(len >= 1.0) || linked.count({a, b})) continue;
+            const Dir d = unit(at[b].x - at[a].x, at[b].y - at[a].y);
+            if (open_slot(a, d) < 0 || open_slot(b, {-d.x, -d.y}) < 0) continue;
+            pairs.push_back({len, a, b});
+        }
+    std::sort(pairs.begin(), pairs.end());
+    auto free_line = [&](cv::Point2d p, cv::Point2d q, double len) {
+        const int steps = static_cast<int>(std::ceil(len));
+        for (int k = 0; k <= steps; ++k) {
+            const double t = static_cast<double>(k) / steps;
+            if (t * len < o.end_skip_px || (1 - t) * len < o.end_skip_px) continue;
+            if (space.blocked({p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)})) return false;
+        }
+        return true;
+    };
+    auto clear_of_nodes = [&](std::size_t a, std::size_t b, double len) {
+        const double dx = at[b].x - at[a].x, dy = at[b].y - at[a].y;
+        for (std::size_t w = 0; w < n; ++w) {
+            if (w == a || w == b) continue;
+            const double t = ((at[w].x - at[a].x) * dx + (at[w].y - at[a].y) * dy) / (len * len);
+            if (t <= 0 || t >= 1) continue;
+            if (std::hypot(at[a].x + t * dx - at[w].x, at[a].y + t * dy - at[w].y) < o.node_clearance_px) return false;
+        }
+        return true;
+    };
+    std::size_t added = 0;
+    for (const auto& pr : pairs) {
+        const Dir d = unit(at[pr.b].x - at[pr.a].x, at[pr.b].y - at[pr.a].y);
+        const int sa = open_slot(pr.a, d), sb = open_slot(pr.b, {-d.x, -d.y});
+        if (sa < 0 || sb < 0) continue;
+        if (!clear_of_nodes(pr.a, pr.b, pr.length) || !free_line(at[pr.a], at[pr.b], pr.length)) continue;
+        const std::string id = "c" + std::to_string(added / 2);
+        EdgeProps forth, back;
+        forth.id = id;
+        forth.behaviour = back.behaviour = fwd;
+        forth.slot = sa;
+        back.id = id + "r";
+        back.slot = sb;
+        sam.add_edge(verts[pr.a], verts[pr.b], std::move(forth));
+        sam.add_edge(verts[pr.b], verts[pr.a], std::move(back));
+        for (auto [i, s] : {std::pair{pr.a, sa}, std::pair{pr.b, sb}}) {
+            open_fwd[2 * i + static_cast<std::size_t>(s)] = false;
+            has_out[i] = true;
+        }
+        added += 2;
+    }
+    return added;
 }
 
 std::size_t drop_isolated_changepoints(Sam& sam) {

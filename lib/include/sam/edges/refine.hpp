@@ -48,6 +48,15 @@ private:
     double m_snap = 12;
 };
 
+// Corridor completion (complete_corridors): the edge networks see a window around each node and
+// miss long go-forward edges between junctions (on the sketch tuning maps 116 of 904 annotated
+// edges joined two found nodes and were go-forward but not predicted; eval/README.md).
+struct CorridorOptions {
+    double max_angle_deg = 60.0;     // the line within this of each end's slot heading
+    double end_skip_px = 8.0;        // ink this close to an end does not count (nodes sit by walls)
+    double node_clearance_px = 12.0; // no third node this close to the line between the ends
+};
+
 struct RefineOptions {
     // Candidate edges whose free path is longer than max_detour times their length are dropped
     // (0 = no free-space check). On the 7 reference sketches every annotated edge has a free path
@@ -63,6 +72,10 @@ struct RefineOptions {
     // Remove changepoints that no edge reaches (a changepoint with no behaviour is no place to
     // switch behaviour); only for predicted nodes, never for given ones.
     bool drop_isolated = true;
+    // Join nodes that face each other down a free straight corridor (complete_corridors); needs
+    // the free-space check's map, so off where that is (satellite maps, line sketches).
+    bool corridors = true;
+    CorridorOptions corridor;
 };
 
 // Nodes of sam whose position is blocked. Walls are ink and nodes sit between them: where most
@@ -78,6 +91,16 @@ RefineOptions refine_defaults(std::string_view map_type);
 // Relabels turn edges whose side disagrees with the geometry (see RefineOptions::turn_sides),
 // where the other turn is free in that slot. Returns the number relabelled.
 std::size_t correct_turn_sides(Sam& sam, double side_threshold);
+
+// Adds go-forward edges both ways between node pairs u, v that face each other along a straight
+// line through free space: at u a heading slot with no go-forward edge whose heading (the mean of
+// the directions its out-edges imply, go-forward counted twice; a slot without edges: the other
+// slot's reversed) lies within max_angle_deg of u -> v, and the same at v towards u; a destination
+// counts when it has no edge at all. No edge joins them yet, no free cell of the line is ink (but
+// within end_skip_px of an end), and no other node lies within node_clearance_px of it. Pairs are
+// taken shortest first, each slot once; changepoints without edges take part in none. Returns the
+// number of edges added (ids "c<k>" and "c<k>r").
+std::size_t complete_corridors(Sam& sam, const FreeSpace& space, const CorridorOptions& options = {});
 
 // Removes changepoints with neither in- nor out-edges. Returns the number removed.
 std::size_t drop_isolated_changepoints(Sam& sam);
