@@ -194,7 +194,9 @@ TEST(ImageFormats, HugeTiffIsRefusedFromItsHeader) {
     std::unique_ptr<GDALDataset>(gtiff->Create(path.c_str(), 20000, 20000, 1, GDT_Byte, const_cast<char**>(opts))).reset();
     const std::string m = message_of([&] { io::read_image(path); });
     EXPECT_NE(m.find("huge.tif"), std::string::npos) << m;
-    EXPECT_NE(m.find("over the limit of 100 Mpx"), std::string::npos) << m;
+    // "(400 Mpx)": the header check's words (the check after decoding gives no megapixels; it
+    // came after a 20000 x 20000 TIFF of real tiles had taken sam-read from 170 to 570 MB).
+    EXPECT_NE(m.find("20000 x 20000 pixels (400 Mpx) is over the limit of 100 Mpx"), std::string::npos) << m;
     const std::string p = message_of([&] { osm::read_map_page(path); });
     EXPECT_NE(p.find("over the limit of 100 Mpx"), std::string::npos) << p;
 }
