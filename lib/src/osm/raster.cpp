@@ -36,9 +36,10 @@ void init_drivers() {
     });
 }
 
+// GDAL's reason, or what a file it cannot open without one usually is.
 std::string gdal_error() {
     const char* m = CPLGetLastErrorMsg();
-    return (m && *m) ? std::string(m) : std::string("unknown GDAL error");
+    return (m && *m) ? std::string(m) : std::string("corrupt, cut short or unsupported");
 }
 
 enum class Kind { pdf, tiff, other };
