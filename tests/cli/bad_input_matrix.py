@@ -434,6 +434,39 @@ class Case:
         self.bad, self.stdin, self.server = bad, stdin, server
 
 
+def _one_page_pdf(width_pt=288, height_pt=144):
+    """A valid one-page PDF (a filled rectangle), its xref offsets computed."""
+    content = b"0 0 0 rg\n0 0 72 144 re f\n"
+    objects = [b"<< /Type /Catalog /Pages 2 0 R >>", b"<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
+               b"<< /Type /Page /Parent 2 0 R /MediaBox [0 0 %d %d] /Contents 4 0 R >>" % (width_pt, height_pt),
+               b"<< /Length %d >>\nstream\n" % len(content) + content + b"endstream"]
+    pdf, offsets = b"%PDF-1.4\n", []
+    for i, o in enumerate(objects):
+        offsets.append(len(pdf))
+        pdf += b"%d 0 obj\n" % (i + 1) + o + b"\nendobj\n"
+    xref = len(pdf)
+    pdf += b"xref\n0 %d\n0000000000 65535 f \n" % (len(objects) + 1) + b"".join(b"%010d 00000 n \n" % o for o in offsets)
+    return pdf + b"trailer\n<< /Size %d /Root 1 0 R >>\nstartxref\n%d\n%%%%EOF\n" % (len(objects) + 1, xref)
+
+
+def _archive_faults(fx):
+    """(name, file, extra options) of sam-read's PDF and page faults."""
+    pdf = _one_page_pdf()
+    rng = random.Random(5)
+    # A TIFF header declaring 20000 x 20000 of 8-bit grey, one strip, no pixel data.
+    entries = [(256, 4, 20000), (257, 4, 20000), (258, 3, 8), (259, 3, 1), (262, 3, 1), (273, 4, 200), (277, 3, 1),
+               (278, 4, 20000), (279, 4, 400000000)]
+    tiff = b"II*\x00" + struct.pack("<I", 8) + struct.pack("<H", len(entries))
+    for tag, typ, value in entries:
+        tiff += struct.pack("<HHI", tag, typ, 1) + (struct.pack("<HH", value, 0) if typ == 3 else struct.pack("<I", value))
+    tiff += struct.pack("<I", 0)
+    return [("truncated_pdf", fx.write("bad/truncated.pdf", pdf[:len(pdf) // 2]), []),
+            ("corrupt_pdf", fx.write("bad/corrupt.pdf", b"%PDF-1.4\n" + bytes(rng.randrange(256) for _ in range(2000))), []),
+            ("pdf_page_missing", fx.write("good/one_page.pdf", pdf), ["--page", "2"]),
+            ("pdf_page_huge", fx.write("good/a0.pdf", _one_page_pdf(2384, 3370)), ["--dpi", "1200"]),
+            ("huge_tiff", fx.write("bad/huge.tif", tiff), [])]
+
+
 IMAGE_FAULTS = ["missing", "empty", "directory", "text_as_png", "truncated_png", "corrupt_png", "truncated_jpeg",
                 "truncated_jpeg_eoi", "corrupt_jpeg", "truncated_tiff", "corrupt_tiff", "tiny_png", "huge_png"]
 # Faults every file input gets.
@@ -470,6 +503,9 @@ def cases_for(group, fx):
         for f in IMAGE_FAULTS:
             p = fx.image(f)
             add(f"map.{f}", "sam-read", base + [p], bad=p)
+        # The inputs archives hold (issue 12 part 2): PDF and TIFF pages through GDAL.
+        for name, p, extra in _archive_faults(fx):
+            add(f"map.{name}", "sam-read", base + extra + [p], bad=p)
         for opt, good, wrong in (("--model", fx.model("sketch_node.pt"), fx.model("sketch_edge.pt")),
                                  ("--edge-model", fx.model("sketch_edge.pt"), fx.model("sketch_node.pt"))):
             for f in MODEL_FAULTS:
