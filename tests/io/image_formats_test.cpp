@@ -201,6 +201,34 @@ TEST(ImageFormats, HugeTiffIsRefusedFromItsHeader) {
     EXPECT_NE(p.find("over the limit of 100 Mpx"), std::string::npos) << p;
 }
 
+// PNM and WebP likewise, from their headers (the check after decoding gives no megapixels).
+TEST(ImageFormats, HugePnmAndWebpAreRefusedFromTheirHeaders) {
+    const cv::Mat small(40, 60, CV_8UC3, cv::Scalar(1, 2, 3));
+    auto ppm = encode(small, ".ppm");
+    const std::string head = "P6\n60 40\n";
+    ASSERT_EQ(std::string(ppm.begin(), ppm.begin() + head.size()), head);
+    const std::string huge = "P6\n# a comment\n20000 20000\n";
+    ppm.erase(ppm.begin(), ppm.begin() + head.size());
+    ppm.insert(ppm.begin(), huge.begin(), huge.end());
+    const std::string m = message_of([&] { io::decode_image(ppm, "huge.ppm"); });
+    EXPECT_NE(m.find("huge.ppm: 20000 x 20000 pixels (400 Mpx) is over the limit"), std::string::npos) << m;
+    EXPECT_EQ(io::decode_image(encode(small, ".ppm"), "small.ppm").cols, 60);
+    for (int quality : {90, 101}) {  // lossy (VP8) and lossless (VP8L)
+        const auto webp = encode(small, ".webp", {cv::IMWRITE_WEBP_QUALITY, quality});
+        EXPECT_EQ(io::decode_image(webp, "small.webp").cols, 60) << quality;
+        auto big = webp;
+        if (quality == 90) {
+            big[26] = 0xff, big[27] = 0x3f, big[28] = 0xff, big[29] = 0x3f;  // 16383 x 16383
+        } else {
+            // 14 bits width - 1, 14 bits height - 1, little-endian from byte 21
+            const std::uint32_t bits = 16382u | (16382u << 14) | (std::uint32_t(big[24]) >> 4 << 28);
+            for (int k = 0; k < 4; ++k) big[21 + k] = static_cast<unsigned char>(bits >> (8 * k));
+        }
+        const std::string w = message_of([&] { io::decode_image(big, "huge.webp"); });
+        EXPECT_NE(w.find("huge.webp: 16383 x 16383 pixels (268 Mpx) is over the limit"), std::string::npos) << quality << ": " << w;
+    }
+}
+
 TEST(ImageFormats, MultiPageTiffGivesEachPage) {
     const auto dir = test::scratch_dir("image_formats_multipage");
     const std::string path = (dir / "pages.tif").string();

@@ -1,6 +1,7 @@
 #include "sam/io/image.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -76,8 +77,9 @@ std::int32_t le32(const unsigned char* p) {
 }
 
 // Width and height from the header, where the format makes that cheap: PNG's IHDR, JPEG's
-// start-of-frame marker, BMP's info header, a classic TIFF's first IFD. Other formats (WebP,
-// PNM, BigTIFF) are bounded after decoding (and by OpenCV's own 1 Gpx check).
+// start-of-frame marker, BMP's info header, a classic TIFF's first IFD, PNM's first line,
+// WebP's VP8/VP8L/VP8X header. BigTIFF is bounded after decoding (and by OpenCV's own 1 Gpx
+// check).
 std::optional<ImageSize> header_size(const std::vector<unsigned char>& b, Format f) {
     if (f == Format::png && b.size() >= 24)
         return ImageSize{static_cast<int>(std::min<std::uint32_t>(be32(&b[16]), 0x7fffffff)),
@@ -103,6 +105,37 @@ std::optional<ImageSize> header_size(const std::vector<unsigned char>& b, Format
         if (width == 0 || height == 0) return std::nullopt;  // OpenCV's decoder says what is wrong
         return ImageSize{static_cast<int>(std::min<std::uint32_t>(width, 0x7fffffff)),
                          static_cast<int>(std::min<std::uint32_t>(height, 0x7fffffff))};
+    }
+    if (f == Format::pnm) {
+        // P1-P6: width and height are the first two numbers after the magic ('#' comments).
+        std::size_t i = 2;
+        std::uint32_t v[2] = {0, 0};
+        for (int k = 0; k < 2; ++k) {
+            while (i < b.size() && (std::isspace(b[i]) || b[i] == '#')) {
+                if (b[i] == '#')
+                    while (i < b.size() && b[i] != '\n') ++i;
+                else
+                    ++i;
+            }
+            if (i >= b.size() || !std::isdigit(b[i])) return std::nullopt;
+            while (i < b.size() && std::isdigit(b[i]) && v[k] < 0x10000000) v[k] = v[k] * 10 + (b[i++] - '0');
+        }
+        if (v[0] == 0 || v[1] == 0) return std::nullopt;
+        return ImageSize{static_cast<int>(v[0]), static_cast<int>(v[1])};
+    }
+    if (f == Format::webp && b.size() >= 30) {
+        auto le16 = [&](std::size_t o) { return std::uint32_t(b[o] | (b[o + 1] << 8)); };
+        if (std::memcmp(&b[12], "VP8 ", 4) == 0 && b[23] == 0x9d && b[24] == 0x01 && b[25] == 0x2a)
+            return ImageSize{static_cast<int>(le16(26) & 0x3fff), static_cast<int>(le16(28) & 0x3fff)};
+        if (std::memcmp(&b[12], "VP8L", 4) == 0 && b[20] == 0x2f) {
+            const std::uint32_t bits = le16(21) | (le16(23) << 16);
+            return ImageSize{static_cast<int>((bits & 0x3fff) + 1), static_cast<int>(((bits >> 14) & 0x3fff) + 1)};
+        }
+        if (std::memcmp(&b[12], "VP8X", 4) == 0) {
+            const std::uint32_t w = (le16(24) | (std::uint32_t(b[26]) << 16)) + 1, h = (le16(27) | (std::uint32_t(b[29]) << 16)) + 1;
+            return ImageSize{static_cast<int>(w), static_cast<int>(h)};
+        }
+        return std::nullopt;
     }
     if (f == Format::jpeg) {
         std::size_t i = 2;
