@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -136,9 +137,17 @@ TEST(EdgeTrain, TinyTrainAndPredictFindsTheJunction) {
     io::write_graphml(m.gt, (dir / "gt.graphml").string());
     const std::string tool = std::string(sam::test::tools_dir) + "/sam-read/sam-read";
     const std::string d = dir.string();
-    const int rc = std::system((tool + " --nodes-from " + d + "/gt.graphml --edge-model " + d + "/edge.pt " + d +
+    const int rc = std::system((tool + " -v --nodes-from " + d + "/gt.graphml --edge-model " + d + "/edge.pt " + d +
                                 "/map.png > " + d + "/out.graphml 2> " + d + "/err.txt").c_str());
     ASSERT_EQ(WEXITSTATUS(rc), 0);
+    {
+        // -v ends with whether the read holds together (issue 15): pieces, lone destinations.
+        std::ifstream in(d + "/err.txt");
+        const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        EXPECT_NE(log.find("the SAM: " + std::to_string(m.gt.num_nodes()) + " nodes"), std::string::npos) << log;
+        EXPECT_NE(log.find(" piece"), std::string::npos) << log;
+        EXPECT_NE(log.find("destinations without an edge"), std::string::npos) << log;
+    }
     Sam out = io::read_graphml(d + "/out.graphml");
     EXPECT_EQ(out.num_nodes(), m.gt.num_nodes());
     EXPECT_EQ(out.num_edges(), pred.num_edges());

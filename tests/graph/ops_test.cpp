@@ -35,5 +35,26 @@ TEST(OpsTest, MakeBidirectionalAddsReversedBehaviourInTheRightSlot) {
     for (auto e : sam.edges()) EXPECT_TRUE(ids.insert(sam.edge(e).id).second);
 }
 
+TEST(Pieces, CountsWeakComponentsTheLargestAndLoneDestinations) {
+    Sam s(BehaviourSet::decision());
+    EXPECT_EQ(pieces(s).count, 0u);
+    const auto a = s.add_node(NodeKind::changepoint, 0, 0, "a");
+    const auto b = s.add_node(NodeKind::changepoint, 10, 0, "b");
+    const auto c = s.add_node(NodeKind::destination, 20, 0, "c");
+    const auto d = s.add_node(NodeKind::changepoint, 50, 0, "d");
+    const auto e = s.add_node(NodeKind::destination, 60, 0, "e");
+    s.add_node(NodeKind::destination, 90, 0, "lone");
+    s.add_edge(a, b, 1, 0);
+    s.add_edge(c, b, 1, 0);  // one direction is enough to join (weakly connected)
+    s.add_edge(e, d, 1, 0);
+    const auto p = pieces(s);
+    EXPECT_EQ(p.count, 3u);  // {a, b, c}, {d, e}, {lone}
+    EXPECT_EQ(p.largest, 3u);
+    EXPECT_EQ(p.lone_destinations, 1u);
+    s.add_edge(b, d, 1, 1);
+    EXPECT_EQ(pieces(s).count, 2u);
+    EXPECT_EQ(pieces(s).largest, 5u);
+}
+
 }  // namespace
 }  // namespace sam

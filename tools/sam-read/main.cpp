@@ -25,6 +25,7 @@
 #include "sam/cli/tool_examples.hpp"
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
+#include "sam/graph/ops.hpp"
 #include "sam/graph/validate.hpp"
 #include "sam/io/destinations.hpp"
 #include "sam/io/file.hpp"
@@ -341,6 +342,14 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     }
     if (!map_type.empty()) sam.props().map_type = map_type;
     if (o.stage == "edges" && o.road_model.empty()) read::run_edge_stage(image, sam, o.edges, map_type, params, models);
+    if (o.stage == "edges") {
+        // Whether the read holds together (issue 15): a plan whose rooms connect is one piece.
+        const auto p = pieces(sam);
+        cli::log(1, "the SAM: " + std::to_string(sam.num_nodes()) + " nodes, " + std::to_string(sam.num_edges()) + " edges, " +
+                        std::to_string(p.count) + (p.count == 1 ? " piece" : " pieces") + " (the largest " +
+                        std::to_string(p.largest) + " nodes), " + std::to_string(p.lone_destinations) +
+                        " destinations without an edge");
+    }
     if (o.scale != 1.0) {
         // Back to the input's pixels: the SAM belongs to the map the user gave.
         move_nodes(sam, [&](cv::Point2d p) { return from_scaled(p, o.scale); });
@@ -353,6 +362,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         params["native_px_per_metre"] = native_ppm;
     }
     if (map_page.pages > 1) params["page"] = std::max(o.page, 1);
+    if (map_page.dpi > 0) params["dpi"] = map_page.dpi;
     // A GeoTIFF's georeferencing, for sam-annotate export-geo: graph crs and geotransform, node geo_x/geo_y.
     if (map_page.georef) osm::set_georeference(sam, *map_page.georef);
     if (o.input != "-") sam.props().image = std::filesystem::path(o.input).filename().string();

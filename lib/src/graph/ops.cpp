@@ -1,5 +1,6 @@
 #include "sam/graph/ops.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -69,6 +70,33 @@ std::size_t make_bidirectional(Sam& sam) {
         ++added;
     }
     return added;
+}
+
+Pieces pieces(const Sam& sam) {
+    const auto& g = sam.graph();
+    const std::size_t n = sam.num_nodes();
+    std::vector<std::size_t> parent(n);
+    for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+    auto find = [&](std::size_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (auto e : boost::make_iterator_range(boost::edges(g))) {
+        const std::size_t a = find(boost::source(e, g)), b = find(boost::target(e, g));
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+    Pieces p;
+    std::vector<std::size_t> size(n, 0);
+    for (std::size_t v = 0; v < n; ++v) ++size[find(v)];
+    for (std::size_t v = 0; v < n; ++v)
+        if (size[v] > 0) {
+            ++p.count;
+            p.largest = std::max(p.largest, size[v]);
+        }
+    for (auto v : sam.nodes())
+        if (sam.node(v).kind == NodeKind::destination && boost::out_degree(v, g) == 0 && boost::in_degree(v, g) == 0)
+            ++p.lone_destinations;
+    return p;
 }
 
 }  // namespace sam

@@ -16,4 +16,13 @@ int slot_towards(const Sam& sam, NodeId at, NodeId towards, int behaviour);
 // the slot from slot_towards. Returns how many edges it added. Existing edges are untouched.
 std::size_t make_bidirectional(Sam& sam);
 
+// How the SAM falls apart: its pieces (weakly connected components), the largest one's node
+// count, and the destinations without any edge. A plan whose rooms all connect reads as one piece.
+struct Pieces {
+    std::size_t count = 0;
+    std::size_t largest = 0;
+    std::size_t lone_destinations = 0;
+};
+Pieces pieces(const Sam& sam);
+
 }  // namespace sam
