@@ -106,6 +106,7 @@ TEST(SamReadPages, PdfPagesSingleAndBatch) {
     const Sam p2 = io::read_graphml((dir / "two.graphml").string());
     EXPECT_EQ(p2.props().image_width, 300);
     EXPECT_NE(p2.props().provenance.parameters.find("\"page\":2"), std::string::npos) << p2.props().provenance.parameters;
+    EXPECT_NE(p2.props().provenance.parameters.find("\"dpi\":75"), std::string::npos) << p2.props().provenance.parameters;
     const auto three = test::run_tool("sam-read", read + "--page 3 " + pdf.string() + " -o " + (dir / "three.graphml").string(), {},
                                       "sam_read_pdf");
     EXPECT_EQ(three.rc, 1);

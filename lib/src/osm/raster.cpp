@@ -238,6 +238,7 @@ MapPage read_map_page(const std::string& path, const PageOptions& options) {
     }
     out.image = read_pixels(*ds, name, at);
     if (kind == Kind::tiff) out.georef = georef_of(*ds);
+    if (kind == Kind::pdf) out.dpi = options.dpi;
     return out;
 }
 

@@ -32,6 +32,7 @@ struct MapPage {
     cv::Mat image;                      // 8-bit BGR, as io::read_image gives it
     std::optional<PageGeoref> georef;   // a GeoTIFF's (geotransform and CRS both present)
     int pages = 1;                      // the file's page count
+    double dpi = 0;                     // a PDF page: the resolution it was rasterised at; else 0
 };
 
 // The pages of a map file: a PDF's or a TIFF's page count, 1 for any other image. Reads only
