@@ -11,6 +11,7 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
+#include "io/pdf_fixture.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam_test_paths.hpp"
 #include "tool_runner.hpp"
@@ -66,29 +67,7 @@ TEST(SamReadPages, GeoTiffPredictionKeepsItsGeoreferencing) {
 }
 
 // Two pages of 288 x 144 pt, a black bar on the left of page 1 and on the right of page 2.
-std::string two_page_pdf() {
-    const std::vector<std::string> contents = {"0 0 0 rg\n0 0 72 144 re f\n", "0 0 0 rg\n216 0 72 144 re f\n"};
-    std::vector<std::string> objects = {"<< /Type /Catalog /Pages 2 0 R >>", "<< /Type /Pages /Kids [3 0 R 5 0 R] /Count 2 >>"};
-    for (std::size_t i = 0; i < contents.size(); ++i) {
-        objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 288 144] /Contents " + std::to_string(4 + 2 * i) + " 0 R >>");
-        objects.push_back("<< /Length " + std::to_string(contents[i].size()) + " >>\nstream\n" + contents[i] + "endstream");
-    }
-    std::string pdf = "%PDF-1.4\n";
-    std::vector<std::size_t> offsets;
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-        offsets.push_back(pdf.size());
-        pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
-    }
-    const std::size_t xref = pdf.size();
-    pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n0000000000 65535 f \n";
-    for (auto off : offsets) {
-        char line[24];
-        std::snprintf(line, sizeof line, "%010zu 00000 n \n", off);
-        pdf += line;
-    }
-    return pdf + "trailer\n<< /Size " + std::to_string(objects.size() + 1) + " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) +
-           "\n%%EOF\n";
-}
+std::string two_page_pdf() { return test::pdf_of(288, 144, {{{0, 0, 72, 144}}, {{216, 0, 72, 144}}}); }
 
 TEST(SamReadPages, PdfPagesSingleAndBatch) {
     const auto dir = scratch("sam_read_pdf");

@@ -14,6 +14,7 @@
 #include "sam/io/file.hpp"
 #include "sam/io/image.hpp"
 #include "sam/osm/raster.hpp"
+#include "io/pdf_fixture.hpp"
 #include "test_util.hpp"
 
 namespace sam {
@@ -252,46 +253,11 @@ TEST(ImageFormats, MultiPageTiffGivesEachPage) {
     EXPECT_THROW(osm::read_map_page(png, {0}), UsageError);
 }
 
-// A PDF of the given pages, each a list of filled rectangles (x y w h in points, from the
-// bottom-left), page size w x h points. The xref offsets are computed, so the file is valid.
-std::string pdf_of(double w, double h, const std::vector<std::vector<std::array<int, 4>>>& pages) {
-    std::vector<std::string> objects;
-    const int n = static_cast<int>(pages.size());
-    std::string kids;
-    for (int i = 0; i < n; ++i) kids += std::to_string(3 + 2 * i) + " 0 R ";
-    objects.push_back("<< /Type /Catalog /Pages 2 0 R >>");
-    objects.push_back("<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(n) + " >>");
-    for (int i = 0; i < n; ++i) {
-        std::ostringstream content;
-        content << "0 0 0 rg\n";
-        for (const auto& r : pages[i]) content << r[0] << ' ' << r[1] << ' ' << r[2] << ' ' << r[3] << " re f\n";
-        std::ostringstream page;
-        page << "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " << w << ' ' << h << "] /Contents " << 4 + 2 * i << " 0 R >>";
-        objects.push_back(page.str());
-        objects.push_back("<< /Length " + std::to_string(content.str().size()) + " >>\nstream\n" + content.str() + "endstream");
-    }
-    std::string pdf = "%PDF-1.4\n";
-    std::vector<std::size_t> offsets;
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-        offsets.push_back(pdf.size());
-        pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
-    }
-    const std::size_t xref = pdf.size();
-    pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n0000000000 65535 f \n";
-    for (auto off : offsets) {
-        char line[24];
-        std::snprintf(line, sizeof line, "%010zu 00000 n \n", off);
-        pdf += line;
-    }
-    pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) + " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) + "\n%%EOF\n";
-    return pdf;
-}
-
 TEST(ImageFormats, PdfPagesAreRasterisedAtTheDpi) {
     const auto dir = test::scratch_dir("image_formats_pdf");
     const std::string path = (dir / "plan.pdf").string();
     // 288 x 144 pt (4 x 2 inch): page 1 ink in the left quarter, page 2 in the right quarter.
-    test::write_text(path, pdf_of(288, 144, {{{0, 0, 72, 144}}, {{216, 0, 72, 144}, {0, 0, 10, 10}}}));
+    test::write_text(path, test::pdf_of(288, 144, {{{0, 0, 72, 144}}, {{216, 0, 72, 144}, {0, 0, 10, 10}}}));
     EXPECT_EQ(osm::count_pages(path), 2);
     const auto p1 = osm::read_map_page(path);
     EXPECT_EQ(p1.pages, 2);
