@@ -140,3 +140,14 @@ TEST(CliRunner, RequireNewOutputRefusesAFolderItCannotWrite) {
     fs::permissions(d, fs::perms::owner_all);
     fs::remove_all(d.parent_path());
 }
+
+TEST(CliProgress, DurationsAndProgressLines) {
+    EXPECT_EQ(cli::duration_text(0), "0s");
+    EXPECT_EQ(cli::duration_text(42.9), "42s");
+    EXPECT_EQ(cli::duration_text(187), "3m07s");
+    EXPECT_EQ(cli::duration_text(3900), "1h05m");
+    EXPECT_EQ(cli::duration_text(-1), "0s");
+    EXPECT_EQ(cli::progress_text(3, 10, 1.5, "maps"), "3/10 maps, 2.00 maps/s, ETA 3s");
+    EXPECT_EQ(cli::progress_text(0, 10, 0.0, "maps"), "0/10 maps, 0.00 maps/s, ETA -");
+    EXPECT_EQ(cli::progress_text(10, 10, 5.0, "steps"), "10/10 steps, 2.00 steps/s, ETA 0s");
+}

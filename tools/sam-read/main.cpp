@@ -200,10 +200,14 @@ sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::jso
                     " px; destinations: " + std::to_string(r.stats.destinations_at_ends) + " at road ends, " +
                     std::to_string(r.stats.destinations_on_roads) + " on roads, " +
                     std::to_string(r.stats.destinations_by_spur) + " by a spur through the free space, " +
-                    std::to_string(r.stats.destinations_unsnapped) + " too far from a road");
+                    std::to_string(r.stats.destinations_unsnapped) + " too far from a road, " +
+                    std::to_string(r.stats.destinations_isolated) + " alone on a piece of road");
     if (r.stats.destinations_unsnapped > 0)
         cli::log(0, "warning: " + std::to_string(r.stats.destinations_unsnapped) +
                         " destinations lie far from every road read and are left out");
+    if (r.stats.destinations_isolated > 0)
+        cli::log(0, "warning: " + std::to_string(r.stats.destinations_isolated) +
+                        " destinations lie alone on a piece of road that no free space joins to the rest and are left out");
     params["road_model"] = {{"file", std::filesystem::path(o.road_model).filename().string()},
                             {"seed", model->card.contains("training") ? model->card["training"].value("seed", 0) : 0}};
     params["road_threshold"] = o.road_threshold >= 0 ? o.road_threshold : model->params.threshold;
@@ -446,14 +450,6 @@ std::vector<BatchItem> read_batch_manifest(const std::string& path) {
     return out;
 }
 
-std::string duration_text(double s) {
-    std::ostringstream t;
-    if (s >= 3600) t << static_cast<long>(s / 3600) << "h" << std::setw(2) << std::setfill('0') << static_cast<long>(s / 60) % 60 << "m";
-    else if (s >= 60) t << static_cast<long>(s / 60) << "m" << std::setw(2) << std::setfill('0') << static_cast<long>(s) % 60 << "s";
-    else t << static_cast<long>(s) << "s";
-    return t.str();
-}
-
 // Many maps, the models loaded once; each map's outputs are its own (written only when it has
 // succeeded), a failure is reported and the batch goes on. Exit 0 when every map was read (or
 // skipped as done), 1 when any failed.
@@ -630,9 +626,7 @@ int run_batch(const ReadOptions& o) {
         while (emitted < items.size() && outcomes[emitted].finished) emit(emitted++);
         if (progress) {
             const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            const double rate = elapsed > 0 ? done / elapsed : 0;
-            std::cerr << "\r\033[Ksam-read: " << done << "/" << items.size() << " maps, " << std::fixed << std::setprecision(2)
-                      << rate << " maps/s, ETA " << duration_text(rate > 0 ? (items.size() - done) / rate : 0) << ", " << failed
+            std::cerr << "\r\033[Ksam-read: " << cli::progress_text(done, items.size(), elapsed, "maps") << ", " << failed
                       << " failed" << std::flush;
         }
     });

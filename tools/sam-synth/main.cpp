@@ -1,5 +1,7 @@
 // sam-synth: synthetic maps with exact ground-truth SAMs (docs/synth.md).
+#include <chrono>
 #include <iostream>
+#include <string>
 
 #include "sam/cli/runner.hpp"
 #include "sam/cli/tool_examples.hpp"
@@ -32,9 +34,16 @@ int main(int argc, char** argv) {
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-synth");
         o.type = sam::synth::parse_map_type(type);
+        // Progress: on a terminal one line, rewritten (maps done, rate, ETA); otherwise, at -v,
+        // a plain line per map.
         const bool tty = sam::cli::stderr_is_tty() && !common.quiet;
+        const auto start = std::chrono::steady_clock::now();
         const auto entries = sam::synth::write_dataset(o, [&](int i) {
-            if (tty) std::cerr << "\rsam-synth: " << (i + 1) << " / " << o.count << std::flush;
+            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            const auto done = static_cast<std::size_t>(i + 1), total = static_cast<std::size_t>(o.count);
+            if (tty) std::cerr << "\r\033[Ksam-synth: " << sam::cli::progress_text(done, total, elapsed, "maps") << std::flush;
+            else sam::cli::log(1, "map " + std::to_string(done) + "/" + std::to_string(total) + " (seed " +
+                                      std::to_string(o.seed + i) + ") written");
         });
         if (tty) std::cerr << "\n";
         sam::cli::log(1, "wrote " + std::to_string(entries.size()) + " maps to " + o.out_dir);

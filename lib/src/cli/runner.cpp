@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <mutex>
 #include <new>
@@ -45,6 +46,23 @@ void set_log_options(const CommonOptions& options, std::string tool) {
 }
 
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+std::string duration_text(double s) {
+    if (!(s >= 0)) s = 0;
+    std::ostringstream t;
+    if (s >= 3600) t << static_cast<long>(s / 3600) << "h" << std::setw(2) << std::setfill('0') << static_cast<long>(s / 60) % 60 << "m";
+    else if (s >= 60) t << static_cast<long>(s / 60) << "m" << std::setw(2) << std::setfill('0') << static_cast<long>(s) % 60 << "s";
+    else t << static_cast<long>(s) << "s";
+    return t.str();
+}
+
+std::string progress_text(std::size_t done, std::size_t total, double elapsed_s, const std::string& unit) {
+    const double rate = elapsed_s > 0 ? static_cast<double>(done) / elapsed_s : 0.0;
+    std::ostringstream t;
+    t << done << "/" << total << " " << unit << ", " << std::fixed << std::setprecision(2) << rate << " " << unit << "/s, ETA "
+      << (rate > 0 && done <= total ? duration_text(static_cast<double>(total - done) / rate) : std::string("-"));
+    return t.str();
+}
 
 CLI::Validator finite_range(double min, double max, bool min_open) {
     std::ostringstream os;

@@ -8,6 +8,8 @@
 //   3  sam-eval only: a --min-precision / --min-recall threshold was missed
 #pragma once
 
+#include <cstddef>
+
 #include <functional>
 #include <string>
 
@@ -60,6 +62,13 @@ void set_log_options(const CommonOptions& options, std::string tool);
 bool stderr_is_tty();
 // Whether log(level, ...) would print.
 bool log_enabled(int level);
+
+// "1h05m", "3m07s", "42s": a duration for progress lines.
+std::string duration_text(double seconds);
+
+// A progress line for long loops over items (maps, steps): "DONE/TOTAL UNIT, R UNIT/s, ETA T"
+// from the elapsed seconds; the ETA assumes the rate so far.
+std::string progress_text(std::size_t done, std::size_t total, double elapsed_s, const std::string& unit);
 
 // A CLI11 check for a real number in [min, max] (in (min, max] when min_open) that also
 // refuses NaN and infinities, which CLI::Range lets through (every comparison with NaN is false).
