@@ -92,6 +92,26 @@ TEST(ModelCard, ProvenanceFieldsAndSummary) {
     EXPECT_NE(old.find("licence:        not recorded\n"), std::string::npos) << old;
 }
 
+// Fuzz finding (gln, session 11): a card member of another JSON type ("format": 1) made
+// json::value throw a type_error, which is no FormatError and named no file.
+TEST(ModelCard, MembersOfAnotherTypeAreFormatErrors) {
+    for (const char* member : {"format", "format_version", "model_type"}) {
+        // A valid header, then the card with one member replaced (same length line rule).
+        const std::string good = io::model_file_header({{"model_type", "node"}});
+        const std::string first_line = good.substr(0, good.find('\n') + 1);
+        auto card = nlohmann::json::parse(good.substr(good.find('{')));
+        card[member] = nlohmann::json::array({1});
+        const std::string body = card.dump();
+        const std::string bytes = first_line + std::to_string(body.size()) + "\n" + body + "\n";
+        try {
+            io::parse_model_envelope(bytes, "m.pt", "node");
+            ADD_FAILURE() << member << ": accepted";
+        } catch (const FormatError& e) {
+            EXPECT_NE(std::string(e.what()).find("m.pt"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(ModelCard, RecardKeepsTheWeightsByteForByte) {
     const std::string bytes = make_model({{"model_type", "node"}, {"threshold", 0.9}, {"note", "old"}}, weights);
     // An empty patch gives the very same file: the card is written the way it was read.

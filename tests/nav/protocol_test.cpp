@@ -479,4 +479,15 @@ TEST(Protocol, ShortTailAtTheBufferEndIsNotReadPast) {
     EXPECT_NE(warnings[0].find("not a JSON frame"), std::string::npos) << warnings[0];
 }
 
+// Fuzz finding (frame_stream, session 11): 0.751e308 is a finite double but no float; it read
+// as an infinite range. Beyond a float's range is a dropout (0), as NaN and infinities are.
+TEST(Protocol, RangeBeyondAFloatIsADropout) {
+    nav::FrameDecoder decoder(3, "fuzz");
+    const std::string line = "{\"t\":0,\"depth\":[0.5,0.751e308,3.4e38]}\n";
+    decoder.feed(line.data(), line.size());
+    const auto f = decoder.next();
+    ASSERT_TRUE(f.has_value());
+    EXPECT_EQ(f->depth, (std::vector<float>{0.5f, 0.0f, 3.4e38f}));
+}
+
 }  // namespace

@@ -74,10 +74,16 @@ ModelEnvelope parse_model_envelope(const std::string& bytes, const std::string& 
     } catch (const std::invalid_argument& e) {
         throw FormatError(name, 3, std::string("model card: ") + e.what());
     }
-    if (!env.card.is_object() || env.card.value("format", std::string()) != "sam-model" ||
-        env.card.value("format_version", -1) != model_format_version)
+    // Members of another JSON type read as absent (json::value would throw a type_error; fuzz).
+    auto text = [&](const char* key) {
+        const auto it = env.card.find(key);
+        return it != env.card.end() && it->is_string() ? it->get<std::string>() : std::string();
+    };
+    const auto version_it = env.card.is_object() ? env.card.find("format_version") : env.card.end();
+    if (!env.card.is_object() || text("format") != "sam-model" || version_it == env.card.end() ||
+        !version_it->is_number_integer() || version_it->get<long long>() != model_format_version)
         throw FormatError(name, 3, "model card lacks format 'sam-model' version " + std::to_string(model_format_version));
-    const std::string type = env.card.value("model_type", std::string());
+    const std::string type = text("model_type");
     if (!expected_type.empty() && type != expected_type)
         throw FormatError(name, 3, "model type is '" + type + "', expected '" + expected_type + "'");
     env.weights_offset = eol2 + 1 + length + 1;

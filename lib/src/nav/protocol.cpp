@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -132,8 +133,9 @@ std::optional<Frame> FrameDecoder::parse_line(const std::string& line) {
             return std::nullopt;
         }
         const double x = v.get<double>();
-        // A reading that is not a finite, non-negative range is a dropout.
-        f.depth.push_back(std::isfinite(x) && x >= 0 ? static_cast<float>(x) : 0.0f);
+        // A reading that is not a finite, non-negative range is a dropout; so is one beyond a
+        // float's range, which would become infinite (fuzz: 0.751e308).
+        f.depth.push_back(std::isfinite(x) && x >= 0 && x <= std::numeric_limits<float>::max() ? static_cast<float>(x) : 0.0f);
     }
     if (j.contains("odom")) {
         const auto& o = j["odom"];
