@@ -17,6 +17,7 @@
 #include "sam/error.hpp"
 #include "sam/eval/evaluate.hpp"
 #include "sam/graph/geometry.hpp"
+#include "sam/graph/ops.hpp"
 #include "sam/graph/validate.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/osm/from_mask.hpp"
@@ -192,6 +193,68 @@ TEST(FromMask, DestinationOnARoadCutsItAndAFarOneIsLeftOut) {
     // Without destinations the same mask keeps everything (the test above's pattern).
     const Sam all = osm::sam_from_mask(cross_mask());
     EXPECT_EQ(count_kind(all, NodeKind::destination), 5u);
+}
+
+// A corridor (dead ends at x 27 and 373, y 100) and, through a door, a room below it whose
+// mask holds a stray fragment of road (y 220, x 177-223): a floor-plan road read's scan
+// clutter. The room's destination at (228, 220) snaps to the fragment's end, but nothing else
+// holds the fragment, so it is pruned back to a bare node (issue 15: freiburg_building79's
+// destinations at x 173, 225 and 259 went so, silently, counted "at road ends"). It must be
+// joined through the free space (the door) to the corridor, or, without free space, be
+// counted as left out.
+cv::Mat corridor_and_room_mask() {
+    cv::Mat m(300, 400, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(m, cv::Rect(20, 93, 360, 14), cv::Scalar(255), cv::FILLED);   // corridor
+    cv::rectangle(m, cv::Rect(170, 213, 60, 14), cv::Scalar(255), cv::FILLED);  // the fragment in the room
+    return m;
+}
+
+cv::Mat corridor_and_room_free_space() {
+    cv::Mat f(300, 400, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(f, cv::Rect(10, 80, 380, 40), cv::Scalar(255), cv::FILLED);    // corridor, y 80-119
+    cv::rectangle(f, cv::Rect(195, 120, 10, 30), cv::Scalar(255), cv::FILLED);   // door
+    cv::rectangle(f, cv::Rect(150, 150, 100, 100), cv::Scalar(255), cv::FILLED); // room, y 150-249
+    return f;
+}
+
+TEST(FromMask, DestinationAloneOnAFragmentIsJoinedThroughTheFreeSpace) {
+    osm::FromMaskOptions o;
+    o.destinations = {{25, 100}, {228, 220}, {375, 100}};
+    o.free_space = corridor_and_room_free_space();
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(corridor_and_room_mask(), o, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 3u) << "every destination given is in the SAM";
+    EXPECT_EQ(st.destinations_at_ends, 2u);
+    EXPECT_EQ(st.destinations_by_spur, 1u) << "the room's destination joins the corridor by a spur";
+    EXPECT_EQ(st.destinations_isolated, 0u);
+    EXPECT_EQ(st.destinations_unsnapped, 0u);
+    const auto p = pieces(sam);
+    EXPECT_EQ(p.count, 1u);
+    EXPECT_EQ(p.lone_destinations, 0u);
+    bool room = false;
+    for (auto v : sam.nodes()) {
+        const auto& n = sam.node(v);
+        if (n.kind == NodeKind::destination && std::hypot(n.x - 228, n.y - 220) < 0.5) room = true;
+        if (n.kind != NodeKind::destination) {
+            EXPECT_LT(n.y, 200) << "nothing of the fragment is left";
+        }
+    }
+    EXPECT_TRUE(room) << "the room's destination stays where it was given";
+}
+
+TEST(FromMask, DestinationAloneOnAFragmentWithoutFreeSpaceIsCountedAsLeftOut) {
+    osm::FromMaskOptions o;
+    o.destinations = {{25, 100}, {228, 220}, {375, 100}};
+    osm::FromMaskStats st;
+    const Sam sam = osm::sam_from_mask(corridor_and_room_mask(), o, &st);
+    EXPECT_TRUE(validate(sam).valid()) << validate(sam).to_text();
+    EXPECT_EQ(count_kind(sam, NodeKind::destination), 2u);
+    EXPECT_EQ(st.destinations_at_ends, 2u) << "the stats count only the destinations the SAM holds";
+    EXPECT_EQ(st.destinations_isolated, 1u);
+    EXPECT_EQ(st.destinations_at_ends + st.destinations_on_roads + st.destinations_by_spur + st.destinations_unsnapped +
+                  st.destinations_isolated,
+              o.destinations.size());
 }
 
 TEST(FromMask, CornerGetsTwoNodesAndNoiseIsCleaned) {

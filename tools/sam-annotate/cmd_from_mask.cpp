@@ -145,6 +145,7 @@ public:
                              : "; destinations: " + std::to_string(st.destinations_at_ends) + " at road ends, " +
                                    std::to_string(st.destinations_on_roads) + " on roads, " +
                                    std::to_string(st.destinations_unsnapped) + " too far from a road (left out), " +
+                                   std::to_string(st.destinations_isolated) + " alone on a piece of road (left out), " +
                                    std::to_string(st.pruned_roads) + " roads pruned") +
                         (st.build.dropped_exits ? ", " + std::to_string(st.build.dropped_exits) +
                                                       " exits dropped (more than 3 per heading)"

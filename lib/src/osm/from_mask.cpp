@@ -370,9 +370,11 @@ void cut_road(RoadNetwork& net, std::size_t r_index, std::size_t seg, const GeoP
 
 // The road point a walk through the free space from d reaches first (breadth-first over
 // 8-connected free pixels, at most limit steps): road index and segment, or false. Walls stop
-// the walk, so a room's destination reaches its corridor through the door.
+// the walk, so a room's destination reaches its corridor through the door. Road within
+// keep_off of a destination node is passed over (the walk goes on through it): a spur cut in
+// there would leave that destination on a road of no length.
 bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, const cv::Point2d& d, double limit,
-                                   std::size_t& road, std::size_t& seg, cv::Point& hit) {
+                                   double keep_off, std::size_t& road, std::size_t& seg, cv::Point& hit) {
     // The walk moves at most one pixel a step, so it stays in the square of side 2 x limit
     // around its start: the roads are drawn and the walk kept there only (window coordinates).
     const cv::Point start(std::clamp(static_cast<int>(std::lround(d.x)), 0, free.cols - 1),
@@ -387,9 +389,14 @@ bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, 
     };
     for (std::size_t r = 0; r < net.roads.size(); ++r)
         for (std::size_t i = 0; i + 1 < net.roads[r].line.size(); ++i) {
+            if (net.roads[r].highway == "destination") continue;  // another destination's spur
             cv::line(label, local(net.roads[r].line[i]), local(net.roads[r].line[i + 1]), cv::Scalar(static_cast<int>(ids.size())), 3);
             ids.emplace_back(r, i);
         }
+    const cv::Mat on_road = label >= 0;
+    for (const auto& n : net.nodes)
+        if (n.kind == RoadNodeKind::destination)
+            cv::circle(label, local(n.pos), static_cast<int>(std::ceil(keep_off)), cv::Scalar(-1), cv::FILLED);
     cv::Mat seen(window.size(), CV_8U, cv::Scalar(0));
     std::vector<cv::Point> frontier{start - window.tl()}, next;
     seen.at<uchar>(frontier.front()) = 1;
@@ -409,7 +416,7 @@ bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, 
                 for (int dx = -1; dx <= 1; ++dx) {
                     const cv::Point n(q.x + dx, q.y + dy);
                     if (n.x < 0 || n.y < 0 || n.x >= area.cols || n.y >= area.rows || seen.at<uchar>(n)) continue;
-                    if (!area.at<uchar>(n) && label.at<int>(n) < 0) continue;
+                    if (!area.at<uchar>(n) && !on_road.at<uchar>(n)) continue;
                     seen.at<uchar>(n) = 1;
                     next.push_back(n);
                 }
@@ -419,13 +426,66 @@ bool reach_road_through_free_space(const RoadNetwork& net, const cv::Mat& free, 
 }
 
 void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& dests, double snap, const cv::Mat& free,
-                              double spur_limit, FromMaskStats& st) {
+                              double spur_limit, double keep_off, FromMaskStats& st) {
     auto degrees = [&] {
         std::vector<int> deg(net.nodes.size(), 0);
         for (const auto& r : net.roads) ++deg[static_cast<std::size_t>(r.from)], ++deg[static_cast<std::size_t>(r.to)];
         return deg;
     };
     auto is_end = [](RoadNodeKind k) { return k == RoadNodeKind::dead_end || k == RoadNodeKind::boundary; };
+    // A spur from the road point that a walk through the free space from d reaches first (a
+    // room's door onto its corridor): a junction cut into the road there, and a road on to the
+    // destination node dest (a new one when < 0). The destination node, or -1 when the walk
+    // reaches no road.
+    auto join_by_spur = [&](const cv::Point2d& d, int dest) {
+        std::size_t road = 0, seg = 0;
+        cv::Point hit;
+        if (free.empty() || spur_limit <= 0 || !reach_road_through_free_space(net, free, d, spur_limit, keep_off, road, seg, hit))
+            return -1;
+        const auto& line = net.roads[road].line;
+        const cv::Point2d a(line[seg].px, line[seg].py), b(line[seg + 1].px, line[seg + 1].py), ab = b - a;
+        const double l2 = ab.dot(ab);
+        const double u = l2 > 0 ? std::clamp((cv::Point2d(hit) - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+        const cv::Point2d q = a + u * ab;
+        // Placing a destination again (dest >= 0): a road point within keep_off of the road's
+        // end node is that node (a junction the spur joins as one more arm), not a second
+        // junction beside it. (The first placement keeps cutting there: measured on the real
+        // plans, joining the first spurs at the node took office_b from (C) F1 0.75 to 0.40.)
+        int j = -1;
+        for (const int k : {net.roads[road].from, net.roads[road].to}) {
+            if (dest < 0) break;
+            const auto& n = net.nodes[static_cast<std::size_t>(k)];
+            if (n.kind != RoadNodeKind::destination && std::hypot(n.pos.px - q.x, n.pos.py - q.y) <= keep_off &&
+                (j < 0 || std::hypot(n.pos.px - q.x, n.pos.py - q.y) <
+                              std::hypot(net.nodes[static_cast<std::size_t>(j)].pos.px - q.x, net.nodes[static_cast<std::size_t>(j)].pos.py - q.y)))
+                j = k;
+        }
+        if (j < 0) {
+            j = static_cast<int>(net.nodes.size());
+            RoadNode jn;
+            jn.kind = RoadNodeKind::junction;
+            jn.pos = pixel_point(q.x, q.y);
+            net.nodes.push_back(jn);
+            cut_road(net, road, seg, jn.pos, j);
+        }
+        if (dest < 0) {
+            RoadNode dn;
+            dn.kind = RoadNodeKind::destination;
+            dn.pos = pixel_point(d.x, d.y);
+            dest = static_cast<int>(net.nodes.size());
+            net.nodes.push_back(dn);
+        }
+        Road spur = net.roads[road];
+        spur.from = j;
+        spur.to = dest;
+        spur.line = {net.nodes[static_cast<std::size_t>(j)].pos, net.nodes[static_cast<std::size_t>(dest)].pos};
+        spur.highway = "destination";
+        net.roads.push_back(std::move(spur));
+        return dest;
+    };
+    // How each destination was placed, and its node (-1: left out).
+    enum class Placed { end, road, spur, none };
+    std::vector<std::pair<Placed, int>> placed;
     // 1. Snap each destination, in the order given.
     for (const auto& d : dests) {
         const auto deg = degrees();
@@ -456,6 +516,7 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
                 if (r.to == end) r.line.back() = at;
             }
             ++st.destinations_at_ends;
+            placed.emplace_back(Placed::end, end);
         } else if (dr <= snap) {
             // Cut the road at its nearest point: from -> destination, destination -> to.
             const int k = static_cast<int>(net.nodes.size());
@@ -465,33 +526,13 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             net.nodes.push_back(n);
             cut_road(net, road, seg, at, k);
             ++st.destinations_on_roads;
-        } else if (cv::Point hit; !free.empty() && spur_limit > 0 &&
-                   reach_road_through_free_space(net, free, d, spur_limit, road, seg, hit)) {
-            // A spur from the road point the free space leads to (a room's door onto its
-            // corridor): a junction cut into the road there, and a road on to the destination.
-            const auto& line = net.roads[road].line;
-            const cv::Point2d a(line[seg].px, line[seg].py), b(line[seg + 1].px, line[seg + 1].py), ab = b - a;
-            const double l2 = ab.dot(ab);
-            const double u = l2 > 0 ? std::clamp((cv::Point2d(hit) - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-            const cv::Point2d q = a + u * ab;
-            const int j = static_cast<int>(net.nodes.size());
-            RoadNode jn;
-            jn.kind = RoadNodeKind::junction;
-            jn.pos = pixel_point(q.x, q.y);
-            net.nodes.push_back(jn);
-            cut_road(net, road, seg, jn.pos, j);
-            RoadNode dn;
-            dn.kind = RoadNodeKind::destination;
-            dn.pos = at;
-            net.nodes.push_back(dn);
-            Road spur = net.roads[road];
-            spur.from = j;
-            spur.to = j + 1;
-            spur.line = {jn.pos, at};
-            net.roads.push_back(std::move(spur));
+            placed.emplace_back(Placed::road, k);
+        } else if (const int k = join_by_spur(d, -1); k >= 0) {
             ++st.destinations_by_spur;
+            placed.emplace_back(Placed::spur, k);
         } else {
             ++st.destinations_unsnapped;
+            placed.emplace_back(Placed::none, -1);
         }
     }
     if (st.destinations_at_ends + st.destinations_on_roads + st.destinations_by_spur == 0) return;  // nothing to span: keep it all
@@ -499,6 +540,7 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
     std::vector<char> dead(net.roads.size(), 0);
     auto prune = [&] {
         for (;;) {
+            dead.assign(net.roads.size(), 0);  // spurs and cuts add roads
             const auto deg = degrees();
             bool changed = false;
             for (std::size_t r = 0; r < net.roads.size(); ++r)
@@ -513,24 +555,70 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
     prune();
     // 2. A destination cut into a road whose both sides lead on: the SAM's destinations are
     // road ends (out-degree 1), so the shorter side is cut off there and pruned back.
-    for (;;) {
-        const auto deg = degrees();
-        std::size_t cut = net.roads.size();
-        double shortest = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < net.nodes.size() && cut == net.roads.size(); ++k) {
-            if (net.nodes[k].kind != RoadNodeKind::destination || deg[k] < 2) continue;
-            for (std::size_t r = 0; r < net.roads.size(); ++r)
-                if ((net.roads[r].from == static_cast<int>(k) || net.roads[r].to == static_cast<int>(k)) &&
-                    line_length(net.roads[r].line) < shortest)
-                    shortest = line_length(net.roads[r].line), cut = r;
+    auto cut_shorter_sides = [&] {
+        for (;;) {
+            dead.assign(net.roads.size(), 0);
+            const auto deg = degrees();
+            std::size_t cut = net.roads.size();
+            double shortest = std::numeric_limits<double>::infinity();
+            for (std::size_t k = 0; k < net.nodes.size() && cut == net.roads.size(); ++k) {
+                if (net.nodes[k].kind != RoadNodeKind::destination || deg[k] < 2) continue;
+                for (std::size_t r = 0; r < net.roads.size(); ++r)
+                    if ((net.roads[r].from == static_cast<int>(k) || net.roads[r].to == static_cast<int>(k)) &&
+                        line_length(net.roads[r].line) < shortest)
+                        shortest = line_length(net.roads[r].line), cut = r;
+            }
+            if (cut == net.roads.size()) break;
+            dead[cut] = 1;
+            ++st.pruned_roads;
+            drop_dead(net, dead);
+            prune();
         }
-        if (cut == net.roads.size()) break;
-        dead[cut] = 1;
-        ++st.pruned_roads;
-        drop_dead(net, dead);
-        prune();
+    };
+    // 2b. A destination alone in its piece of the network (a skeleton fragment, or the branch
+    // the walk from its room met before the corridor) has been pruned back to a bare node. It
+    // is placed once more on what is left: cut into the nearest road within the snap distance
+    // (then step 2 again), else joined by a spur through the free space; else it is left out
+    // and counted (destinations_isolated). Each is placed again at most once.
+    std::vector<char> again(placed.size(), 0);
+    for (bool changed = true; changed;) {
+        cut_shorter_sides();
+        changed = false;
+        for (std::size_t i = 0; i < placed.size(); ++i) {
+            const int k = placed[i].second;
+            if (k < 0 || again[i] || degrees()[static_cast<std::size_t>(k)] > 0) continue;
+            again[i] = 1;
+            const cv::Point2d d(net.nodes[static_cast<std::size_t>(k)].pos.px, net.nodes[static_cast<std::size_t>(k)].pos.py);
+            std::size_t road = 0, seg = 0;
+            double dr = std::numeric_limits<double>::infinity();
+            for (std::size_t r = 0; r < net.roads.size(); ++r) {
+                std::size_t s2 = 0;
+                const double dist = nearest_on_line(net.roads[r].line, d, s2);
+                if (dist < dr) dr = dist, road = r, seg = s2;
+            }
+            if (dr <= snap) {
+                cut_road(net, road, seg, net.nodes[static_cast<std::size_t>(k)].pos, k);
+                placed[i].first = Placed::road;
+                changed = true;
+            } else if (join_by_spur(d, k) >= 0) {
+                placed[i].first = Placed::spur;
+            }
+        }
+    }
+    // The counts tell where each destination ended up.
+    st.destinations_at_ends = st.destinations_on_roads = st.destinations_by_spur = 0;
+    {
+        const auto deg = degrees();
+        for (const auto& [how, k] : placed) {
+            if (k < 0) continue;
+            if (deg[static_cast<std::size_t>(k)] == 0) ++st.destinations_isolated;
+            else if (how == Placed::end) ++st.destinations_at_ends;
+            else if (how == Placed::road) ++st.destinations_on_roads;
+            else ++st.destinations_by_spur;
+        }
     }
     // 3. Components without a destination go.
+    dead.assign(net.roads.size(), 0);
     UnionFind uf(net.nodes.size());
     for (const auto& r : net.roads) uf.unite(r.from, r.to);
     std::vector<char> has(net.nodes.size(), 0);
@@ -910,7 +998,7 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     // 5b. The part the user's destinations span.
     if (!opt.destinations.empty())
         restrict_to_destinations(net, opt.destinations, opt.destination_snap_px >= 0 ? opt.destination_snap_px : 4.0 * width,
-                                 opt.free_space, opt.destination_spur_px >= 0 ? opt.destination_spur_px : 25.0 * width, st);
+                                 opt.free_space, opt.destination_spur_px >= 0 ? opt.destination_spur_px : 25.0 * width, width, st);
 
     // 6. Splice pass-through nodes, split sharp bends into corners (the OSM pipeline's code).
     NetworkOptions no;

@@ -93,6 +93,9 @@ struct FromMaskStats {
     // road / farther than the snap distance from any road (left out of the SAM).
     std::size_t destinations_at_ends = 0, destinations_on_roads = 0, destinations_unsnapped = 0;
     std::size_t destinations_by_spur = 0;  // joined by a spur through the free space (FromMaskOptions::free_space)
+    // Snapped, but alone in their piece of the road network (pruned back to nothing, as no
+    // other destination holds it) and no walk through the free space reaches the rest: left out.
+    std::size_t destinations_isolated = 0;
     std::size_t pruned_roads = 0;  // roads pruned because they lead to no destination
     std::size_t junctions = 0, corners = 0, dead_ends = 0, exits = 0;
     SamBuildStats build;
