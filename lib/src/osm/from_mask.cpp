@@ -338,6 +338,17 @@ double nearest_on_line(const std::vector<GeoPoint>& line, const cv::Point2d& p, 
     return best;
 }
 
+// The road point nearest to p: its distance (infinity without roads), road and segment.
+double nearest_road(const RoadNetwork& net, const cv::Point2d& p, std::size_t& road, std::size_t& seg) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t r = 0; r < net.roads.size(); ++r) {
+        std::size_t s = 0;
+        const double dist = nearest_on_line(net.roads[r].line, p, s);
+        if (dist < best) best = dist, road = r, seg = s;
+    }
+    return best;
+}
+
 double line_length(const std::vector<GeoPoint>& line) {
     double s = 0;
     for (std::size_t i = 1; i < line.size(); ++i) s += std::hypot(line[i].px - line[i - 1].px, line[i].py - line[i - 1].py);
@@ -498,12 +509,7 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             if (dist < de) de = dist, end = static_cast<int>(k);
         }
         std::size_t road = 0, seg = 0;
-        double dr = std::numeric_limits<double>::infinity();
-        for (std::size_t r = 0; r < net.roads.size(); ++r) {
-            std::size_t s = 0;
-            const double dist = nearest_on_line(net.roads[r].line, d, s);
-            if (dist < dr) dr = dist, road = r, seg = s;
-        }
+        const double dr = nearest_road(net, d, road, seg);
         const GeoPoint at = pixel_point(d.x, d.y);
         // A free end close by wins over a road point a little closer: roads end short of where
         // an annotator put the destination, or run on past it.
@@ -590,12 +596,7 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
             again[i] = 1;
             const cv::Point2d d(net.nodes[static_cast<std::size_t>(k)].pos.px, net.nodes[static_cast<std::size_t>(k)].pos.py);
             std::size_t road = 0, seg = 0;
-            double dr = std::numeric_limits<double>::infinity();
-            for (std::size_t r = 0; r < net.roads.size(); ++r) {
-                std::size_t s2 = 0;
-                const double dist = nearest_on_line(net.roads[r].line, d, s2);
-                if (dist < dr) dr = dist, road = r, seg = s2;
-            }
+            const double dr = nearest_road(net, d, road, seg);
             if (dr <= snap) {
                 cut_road(net, road, seg, net.nodes[static_cast<std::size_t>(k)].pos, k);
                 placed[i].first = Placed::road;
