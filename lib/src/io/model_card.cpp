@@ -47,6 +47,12 @@ nlohmann::json parse_shallow_json(const std::string& text, int max_depth) {
     });
 }
 
+std::string card_string(const nlohmann::json& card, const char* key) {
+    if (!card.is_object()) return {};
+    const auto it = card.find(key);
+    return it != card.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
 ModelEnvelope parse_model_envelope(const std::string& bytes, const std::string& name, const std::string& expected_type) {
     if (bytes.compare(0, magic.size(), magic) != 0)
         throw FormatError(name, 1, "not a sam model file (no 'SAM-MODEL' header)");
@@ -74,16 +80,12 @@ ModelEnvelope parse_model_envelope(const std::string& bytes, const std::string& 
     } catch (const std::invalid_argument& e) {
         throw FormatError(name, 3, std::string("model card: ") + e.what());
     }
-    // Members of another JSON type read as absent (json::value would throw a type_error; fuzz).
-    auto text = [&](const char* key) {
-        const auto it = env.card.find(key);
-        return it != env.card.end() && it->is_string() ? it->get<std::string>() : std::string();
-    };
+    // Members of another JSON type read as absent (card_string; fuzz).
     const auto version_it = env.card.is_object() ? env.card.find("format_version") : env.card.end();
-    if (!env.card.is_object() || text("format") != "sam-model" || version_it == env.card.end() ||
+    if (!env.card.is_object() || card_string(env.card, "format") != "sam-model" || version_it == env.card.end() ||
         !version_it->is_number_integer() || version_it->get<long long>() != model_format_version)
         throw FormatError(name, 3, "model card lacks format 'sam-model' version " + std::to_string(model_format_version));
-    const std::string type = text("model_type");
+    const std::string type = card_string(env.card, "model_type");
     if (!expected_type.empty() && type != expected_type)
         throw FormatError(name, 3, "model type is '" + type + "', expected '" + expected_type + "'");
     env.weights_offset = eol2 + 1 + length + 1;

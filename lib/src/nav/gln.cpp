@@ -264,8 +264,7 @@ Gln Gln::parse(const std::string& bytes, const std::string& name) {
     Gln g;
     g.m_card = std::move(env.card);
     const auto& card = g.m_card;
-    const auto wf_it = card.find("weights_format");  // another JSON type reads as absent (no type_error)
-    const std::string wf = wf_it != card.end() && wf_it->is_string() ? wf_it->get<std::string>() : std::string();
+    const std::string wf = io::card_string(card, "weights_format");
     if (wf != gln_weights_format)
         throw FormatError(name, 3, "GLN weights format is '" + wf + "', this build reads '" + gln_weights_format + "'");
     g.m_arch = GlnArchitecture::from_json(card.value("architecture", nlohmann::json()), name);

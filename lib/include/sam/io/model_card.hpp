@@ -36,6 +36,10 @@ inline constexpr int max_card_depth = 64;
 // text and nlohmann::json::exception for text that is not JSON.
 nlohmann::json parse_shallow_json(const std::string& text, int max_depth = max_card_depth);
 
+// A card's string member, or "" when it is absent or of another JSON type (json::value would
+// throw a type_error there, which names no file).
+std::string card_string(const nlohmann::json& card, const char* key);
+
 // Reads and checks the header and card. Throws FormatError naming the file when it is not a sam
 // model file, is truncated, has another format version or (expected_type non-empty) another
 // model type.
