@@ -223,21 +223,18 @@ std::size_t complete_corridors(Sam& sam, const FreeSpace& space, const CorridorO
     const int fwd = set.index_of("go-forward"), left = set.index_of("turn-left"), right = set.index_of("turn-right");
     if (fwd < 0 || space.empty()) return 0;
     auto& g = sam.graph();
-    std::vector<NodeId> verts;
-    for (auto v : sam.nodes()) verts.push_back(v);
-    const std::size_t n = verts.size();
+    // Vertices are indices 0 .. n-1 (vecS), so a node's index is its NodeId.
+    const std::size_t n = sam.num_nodes();
     std::vector<cv::Point2d> at(n);
     std::vector<bool> dest(n), has_out(n), open_fwd(2 * n, true);
     std::vector<std::optional<Dir>> heading(2 * n);  // per node and slot
-    std::map<NodeId, std::size_t> index;
-    for (std::size_t i = 0; i < n; ++i) index[verts[i]] = i;
     for (std::size_t i = 0; i < n; ++i) {
-        const auto& p = sam.node(verts[i]);
+        const auto& p = sam.node(i);
         at[i] = {p.x, p.y};
         dest[i] = p.kind == NodeKind::destination;
         double sx[2] = {0, 0}, sy[2] = {0, 0};
         bool any[2] = {false, false};
-        for (auto e : boost::make_iterator_range(boost::out_edges(verts[i], g))) {
+        for (auto e : boost::make_iterator_range(boost::out_edges(i, g))) {
             has_out[i] = true;
             const auto& ep = sam.edge(e);
             if (ep.slot < 0 || ep.slot > 1) continue;
@@ -287,7 +284,7 @@ std::size_t complete_corridors(Sam& sam, const FreeSpace& space, const CorridorO
     };
     std::set<std::pair<std::size_t, std::size_t>> linked;
     for (auto e : boost::make_iterator_range(boost::edges(g)))
-        linked.insert(std::minmax(index[boost::source(e, g)], index[boost::target(e, g)]));
+        linked.insert(std::minmax<std::size_t>(boost::source(e, g), boost::target(e, g)));
     struct Pair {
         double length;
         std::size_t a, b;
@@ -336,8 +333,8 @@ std::size_t complete_corridors(Sam& sam, const FreeSpace& space, const CorridorO
         forth.slot = sa;
         back.id = id + "r";
         back.slot = sb;
-        sam.add_edge(verts[pr.a], verts[pr.b], std::move(forth));
-        sam.add_edge(verts[pr.b], verts[pr.a], std::move(back));
+        sam.add_edge(pr.a, pr.b, std::move(forth));
+        sam.add_edge(pr.b, pr.a, std::move(back));
         for (auto [i, s] : {std::pair{pr.a, sa}, std::pair{pr.b, sb}}) {
             open_fwd[2 * i + static_cast<std::size_t>(s)] = false;
             has_out[i] = true;
