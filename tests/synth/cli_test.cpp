@@ -68,6 +68,8 @@ TEST(SamSynthCli, UsageErrors) {
     EXPECT_EQ(run("--type sketch --seed x --out " + dir).rc, 2);
     EXPECT_EQ(run("--type sketch --seed 1 --count 0 --out " + dir).rc, 2);
     EXPECT_EQ(run("--type sketch --seed 1 --size 5 --out " + dir).rc, 2);
+    EXPECT_EQ(run("--type sketch --seed 1 --styles thin --out " + dir).rc, 2);     // floor-plans only
+    EXPECT_EQ(run("--type floorplan --seed 1 --styles paper --out " + dir).rc, 2);  // no such style
     EXPECT_EQ(run("--type sketch --seed 1 --bogus --out " + dir).rc, 2);
 }
 

@@ -5,6 +5,7 @@
 
 #include "sam/cli/runner.hpp"
 #include "sam/cli/tool_examples.hpp"
+#include "sam/error.hpp"
 #include "sam/synth/dataset.hpp"
 
 int main(int argc, char** argv) {
@@ -27,6 +28,11 @@ int main(int argc, char** argv) {
     app.add_option("-n,--count", o.count, "Number of maps")->capture_default_str();
     app.add_option("-o,--out", o.out_dir, "Output directory (created if missing)")->required();
     app.add_option("--size", o.render.long_side, "Nominal longer image side in pixels, 200..8000")->capture_default_str();
+    std::string styles;
+    app.add_option("--styles", styles,
+                   "Floor-plans only: drawing styles to draw from, comma-separated: filled, outlined, colour (the default\n"
+                   "mix, 'classic'), occupancy (robot occupancy grid), grey (grey walls, textured floors), thin (light\n"
+                   "thin-line CAD), or 'all'; each equally likely (default: the classic mix, 40/30/30%)");
     app.add_flag("--masks", o.masks, "Also write the free-space mask of each map");
     app.add_flag("--georef", o.georef, "Satellite only: also write <stem>.tif (GeoTIFF, EPSG:32648) and <stem>.osm (OSM XML roads)");
     app.add_flag("--overwrite", o.overwrite, "Replace a complete dataset (a folder with manifest.csv)");
@@ -34,6 +40,10 @@ int main(int argc, char** argv) {
     return sam::cli::run(app, argc, argv, [&] {
         sam::cli::set_log_options(common, "sam-synth");
         o.type = sam::synth::parse_map_type(type);
+        if (!styles.empty()) {
+            if (o.type != sam::synth::MapType::floorplan) throw sam::UsageError("--styles is for --type floorplan");
+            o.render.floorplan_styles = sam::synth::parse_floorplan_styles(styles);
+        }
         // Progress: on a terminal one line, rewritten (maps done, rate, ETA); otherwise, at -v,
         // a plain line per map.
         const bool tty = sam::cli::stderr_is_tty() && !common.quiet;

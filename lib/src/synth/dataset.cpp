@@ -67,6 +67,9 @@ GeneratedMap generate_map(MapType type, std::uint64_t seed, const RenderOptions&
     p.provenance.version = sam::cli::version();
     p.provenance.parameters = std::string("{\"type\":\"") + to_string(type) + "\",\"seed\":" + std::to_string(seed) +
                               ",\"long_side\":" + std::to_string(options.long_side) + ",\"world\":\"" + m.world.style + "\"" +
+                              (options.floorplan_styles.empty() || type != MapType::floorplan
+                                   ? std::string()
+                                   : ",\"style\":\"" + m.rendering.style + "\"") +
                               layout_retry_json(m.rendering.retry) + "}";
     return m;
 }

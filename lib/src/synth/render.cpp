@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "draw_util.hpp"
+#include "floorplan_styles.hpp"
 #include "geom.hpp"
 #include "raster.hpp"
 #include "sam/error.hpp"
@@ -185,6 +186,45 @@ World sketch_world(const World& w, double f, double keep_door_p, Rng& rng) {
 }
 
 }  // namespace
+
+const char* to_string(FloorplanStyle style) {
+    switch (style) {
+        case FloorplanStyle::filled: return "filled";
+        case FloorplanStyle::outlined: return "outlined";
+        case FloorplanStyle::colour: return "colour";
+        case FloorplanStyle::occupancy: return "occupancy";
+        case FloorplanStyle::grey: return "grey";
+        case FloorplanStyle::thin: return "thin";
+    }
+    return "?";
+}
+
+std::vector<FloorplanStyle> parse_floorplan_styles(const std::string& list) {
+    static constexpr FloorplanStyle all[] = {FloorplanStyle::filled,    FloorplanStyle::outlined, FloorplanStyle::colour,
+                                             FloorplanStyle::occupancy, FloorplanStyle::grey,     FloorplanStyle::thin};
+    std::vector<FloorplanStyle> out;
+    std::size_t at = 0;
+    while (at <= list.size()) {
+        const std::size_t end = std::min(list.find(',', at), list.size());
+        const std::string name = list.substr(at, end - at);
+        if (name == "all") {
+            out.insert(out.end(), std::begin(all), std::end(all));
+        } else if (name == "classic") {
+            out.insert(out.end(), std::begin(all), std::begin(all) + 3);
+        } else {
+            auto it = std::find_if(std::begin(all), std::end(all), [&](FloorplanStyle s) { return name == to_string(s); });
+            if (it == std::end(all))
+                throw UsageError("unknown floor-plan style '" + name +
+                                 "' (filled, outlined, colour, occupancy, grey, thin, classic or all)");
+            out.push_back(*it);
+        }
+        at = end + 1;
+    }
+    // Each style once, in the order of the enum (a list and its permutations draw alike).
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
 
 const char* to_string(MapType type) {
     switch (type) {
@@ -396,18 +436,48 @@ Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderO
     const double s = T.scale();
     auto P = [&](const Vec2& p) { return T.to_pixel(p); };
 
-    // Styles: 0 = black filled walls, 1 = outlined walls (hatched or not), 2 = colour CAD.
-    const int style = rng.weighted({0.4, 0.3, 0.3});
+    // Styles: 0 = black filled walls, 1 = outlined walls (hatched or not), 2 = colour CAD (the
+    // classic mix); with RenderOptions::floorplan_styles, one of those drawn from its own stream
+    // (the classic draws stay as they were). Grey walls are drawn as filled walls, thin-line CAD
+    // as outlined walls, each with its own colours; the occupancy grid replaces the drawing.
+    int style = rng.weighted({0.4, 0.3, 0.3});
+    static constexpr FloorplanStyle classic[] = {FloorplanStyle::filled, FloorplanStyle::outlined, FloorplanStyle::colour};
+    FloorplanStyle fstyle = classic[style];
+    if (!o.floorplan_styles.empty()) {
+        Rng pick(Rng::mix(seed, 23));
+        fstyle = o.floorplan_styles[static_cast<std::size_t>(pick.integer(0, static_cast<int>(o.floorplan_styles.size()) - 1))];
+        style = fstyle == FloorplanStyle::outlined || fstyle == FloorplanStyle::thin ? 1 : fstyle == FloorplanStyle::colour ? 2 : 0;
+    }
+    Rng xrng(Rng::mix(seed, 24));  // the draws of the styles beyond the classic mix
+    r.style = to_string(fstyle);
     const int paper = rng.integer(242, 255);
     const cv::Scalar bg = style == 2 ? cv::Scalar(255, 255, 255)
                                      : cv::Scalar(paper - rng.integer(0, 6), paper - rng.integer(0, 4), paper);
     r.image = cv::Mat(size, CV_8UC3, bg);
     const int dark = rng.integer(0, 70);
-    const cv::Scalar wall_c = style == 2 ? (rng.chance(0.5) ? cv::Scalar(60, 170, 60) : cv::Scalar(190, 120, 40)) : cv::Scalar(dark, dark, dark);
-    const cv::Scalar line_c = style == 2 ? cv::Scalar(180, 60, 200) : cv::Scalar(dark + 20, dark + 20, dark + 20);
-    const cv::Scalar text_c = style == 2 ? cv::Scalar(200, 200, 20) : cv::Scalar(dark, dark, dark);
-    const cv::Scalar door_c = style == 2 ? cv::Scalar(0, 160, 230) : line_c;
-    const int thin = std::max(1, static_cast<int>(std::lround(s * rng.uniform(0.03, 0.08))));
+    cv::Scalar wall_c = style == 2 ? (rng.chance(0.5) ? cv::Scalar(60, 170, 60) : cv::Scalar(190, 120, 40)) : cv::Scalar(dark, dark, dark);
+    cv::Scalar line_c = style == 2 ? cv::Scalar(180, 60, 200) : cv::Scalar(dark + 20, dark + 20, dark + 20);
+    cv::Scalar text_c = style == 2 ? cv::Scalar(200, 200, 20) : cv::Scalar(dark, dark, dark);
+    cv::Scalar door_c = style == 2 ? cv::Scalar(0, 160, 230) : line_c;
+    int thin = std::max(1, static_cast<int>(std::lround(s * rng.uniform(0.03, 0.08))));
+    if (fstyle == FloorplanStyle::thin) {
+        // Light strokes, as CAD exports print them: greys 110-200 or pastel layer colours.
+        auto light = [&] {
+            if (xrng.chance(0.5)) {
+                const int v = xrng.integer(110, 200);
+                return cv::Scalar(v, v, v);
+            }
+            return cv::Scalar(xrng.integer(120, 240), xrng.integer(120, 240), xrng.integer(120, 240));
+        };
+        wall_c = light();
+        line_c = xrng.chance(0.5) ? wall_c : light();
+        text_c = xrng.chance(0.5) ? wall_c : light();
+        door_c = xrng.chance(0.5) ? line_c : light();
+        thin = 1;
+    } else if (fstyle == FloorplanStyle::grey) {
+        const int v = xrng.integer(90, 170);
+        wall_c = cv::Scalar(v, v, v);
+    }
 
     const int wall_px = std::max(2, static_cast<int>(std::lround(w.wall * s * rng.uniform(1.0, 2.0))));
     cv::Mat wall;
@@ -431,8 +501,35 @@ Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderO
                 draw::centred_text(r.image, rng.chance(0.5) ? "EXIT" : "ENTRANCE", q, cc.width * s * 1.5, cv::FONT_HERSHEY_SIMPLEX, 0.25, 0.5, text_c, 1);
         }
     }
+    if (fstyle == FloorplanStyle::occupancy) {
+        // A robot's map: the free space as a scan sees it; no drawing, text or furniture.
+        // Rooms without a door were never entered: unknown, like the outside (mostly).
+        if (xrng.chance(0.7)) r.free_mask = raster::free_mask(w, T, size, {true, false});
+        // Furniture stands in the rooms, clear of the corridors and of the doorways (where the
+        // ground truth's destinations and spurs run).
+        cv::Mat clear = raster::free_mask(w, T, size, {false, false});
+        for (const auto& d : w.doors) raster::fill(clear, raster::to_pixels(raster::door_opening(w, d), T, true), cv::Scalar(255));
+        cv::dilate(clear, clear, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * static_cast<int>(0.8 * s) + 1, 2 * static_cast<int>(0.8 * s) + 1)));
+        cv::Mat clutter = r.free_mask & ~clear;
+        for (auto v : r.gt.sam.nodes()) {  // and clear of every node of the SAM
+            const auto& n = r.gt.sam.node(v);
+            cv::circle(clutter, cv::Point(static_cast<int>(n.x), static_cast<int>(n.y)), static_cast<int>(std::lround(1.0 * s)), cv::Scalar(0), cv::FILLED);
+        }
+        styles::occupancy_grid(r.image, r.free_mask, clutter, s, xrng);
+        set_props(r, MapType::floorplan, size);
+        return r;
+    }
     if (style == 0) {
         r.image.setTo(wall_c, wall);
+        if (fstyle == FloorplanStyle::grey && wall_px >= 4 && xrng.chance(0.6)) {  // thick walls: outlined
+            std::vector<std::vector<cv::Point>> wc;
+            cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+            cv::drawContours(r.image, wc, -1, cv::Scalar(dark, dark, dark), 1, cv::LINE_AA);
+        }
+    } else if (fstyle == FloorplanStyle::thin) {
+        std::vector<std::vector<cv::Point>> wc;
+        cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+        cv::drawContours(r.image, wc, -1, wall_c, 1, cv::LINE_AA);
     } else {
         if (style == 1 && rng.chance(0.5)) {
             cv::Mat hatch_img = r.image.clone();
@@ -442,6 +539,26 @@ Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderO
         std::vector<std::vector<cv::Point>> wc;
         cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
         cv::drawContours(r.image, wc, -1, wall_c, style == 2 ? 1 : thin, cv::LINE_AA);
+    }
+    // Textured floors (grey style: tiles or boards in most rooms, sometimes the corridors) and
+    // tiled wet rooms (thin-line CAD).
+    if (fstyle == FloorplanStyle::grey || fstyle == FloorplanStyle::thin) {
+        const bool grey = fstyle == FloorplanStyle::grey;
+        const double room_p = grey ? xrng.uniform(0.4, 1.0) : 0.0;
+        const int tv = xrng.integer(165, 225);
+        const cv::Scalar tile_c = grey ? cv::Scalar(tv, tv, tv) : line_c;
+        const double angle = T.rotation();
+        for (const auto& room : w.rooms) {
+            const bool wet = room.kind == RoomKind::toilet;
+            if (!(xrng.chance(room_p) || (wet && xrng.chance(0.8)))) continue;
+            const bool tiles = wet || xrng.chance(0.5);
+            const double spacing = (tiles ? xrng.uniform(0.3, 0.6) : xrng.uniform(0.15, 0.3)) * s;
+            styles::grid_lines(r.image, styles::room_mask(room, T, size), angle, spacing, tiles, tile_c);
+        }
+        if (grey && xrng.chance(0.3)) {
+            cv::Mat corridors = raster::free_mask(w, T, size, {false, false});
+            styles::grid_lines(r.image, corridors, angle, xrng.uniform(0.4, 0.8) * s, true, tile_c);
+        }
     }
     // Doors: leaf and swing arc inside the room.
     for (const auto& d : w.doors) {
@@ -474,7 +591,8 @@ Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderO
     }
     // Furniture and fittings, labels.
     const int font = rng.weighted({0.5, 0.25, 0.25}) == 0 ? cv::FONT_HERSHEY_SIMPLEX : (rng.chance(0.5) ? cv::FONT_HERSHEY_PLAIN : cv::FONT_HERSHEY_DUPLEX);
-    const double furniture_p = rng.uniform(0.4, 0.9);
+    double furniture_p = rng.uniform(0.4, 0.9);
+    if (fstyle == FloorplanStyle::thin) furniture_p = 1.0;  // furnished throughout
     for (const auto& room : w.rooms) {
         const RoomFrame f = room_frame(w, room);
         auto draw_rect = [&](double u0, double v0, double u1, double v1) {

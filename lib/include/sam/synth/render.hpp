@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -20,7 +21,25 @@ const char* to_string(MapType type);
 // Throws sam::UsageError for an unknown name.
 MapType parse_map_type(const std::string& name);
 
+// How a floor-plan is drawn (docs/synth.md). The first three are the classic CAD mix that
+// sam-synth draws by default (filled 40%, outlined 30%, colour 30%); the others bring the
+// generator closer to real drawings and robot maps (issue 15):
+// - occupancy: a robot's occupancy grid as ROS map_server writes it: white free space, black
+//   occupied cells along the walls (ragged, with gaps), grey unknown outside, scan clutter.
+// - grey: walls filled in mid grey, floors textured with tiles or boards.
+// - thin: thin-line CAD in light greys or pastels on white (outlined walls one pixel wide),
+//   furnished throughout, tiled wet rooms.
+enum class FloorplanStyle { filled, outlined, colour, occupancy, grey, thin };
+
+const char* to_string(FloorplanStyle style);
+// A comma-separated list of style names, or "all" or "classic" (the first three). Throws
+// sam::UsageError naming an unknown style.
+std::vector<FloorplanStyle> parse_floorplan_styles(const std::string& list);
+
 struct RenderOptions {
+    // Floor-plan styles to draw from, each equally likely; empty = the classic mix above, which
+    // keeps every map of the default generator byte for byte as it was.
+    std::vector<FloorplanStyle> floorplan_styles;
     int long_side = 1000;  // nominal longer image side, pixels (each map varies around it)
     // Stop once the ground truth is placed: the SAM (with the image size) as the full
     // rendering would have it, but no image and no mask. For checks over many seeds.
@@ -43,6 +62,7 @@ struct Rendering {
     Transform transform; // world metres -> pixels
     PlacedGroundTruth gt;
     LayoutRetry retry;
+    std::string style;   // floor-plans: the FloorplanStyle drawn (to_string); empty otherwise
 };
 
 // Each renderer is deterministic in (world, seed, options); the SAM validates. Layout
