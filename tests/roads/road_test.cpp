@@ -15,6 +15,7 @@
 #include "sam/graph/validate.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/map_list.hpp"
+#include "sam/roads/road_model.hpp"
 #include "sam/roads/road_train.hpp"
 #include "sam/synth/dataset.hpp"
 #include "sam_test_paths.hpp"
@@ -152,6 +153,36 @@ void file_round_trip(roads::RoadModel& m) {
     EXPECT_EQ(cv::norm(p1, p2, cv::NORM_INF), 0.0);
     EXPECT_EQ(back.params.input_scale, 0.5);
     EXPECT_TRUE(back.card.contains("training"));
+}
+
+TEST(RoadRead, FreeSpaceRisesAboveAPlateauOfMidGrey) {
+    // An occupancy grid: 60% unknown at 205, 35% free at 254, walls at 0.
+    cv::Mat grid(100, 100, CV_8UC1, cv::Scalar(205));
+    grid(cv::Rect(0, 0, 100, 35)).setTo(254);
+    grid.row(35).setTo(0);
+    int plateau = 0;
+    EXPECT_EQ(roads::free_space_threshold(grid, 128, &plateau), 207);
+    EXPECT_EQ(plateau, 205);
+    // A plan on white paper, black walls and grey below the card's threshold: as the card says.
+    cv::Mat plan(100, 100, CV_8UC1, cv::Scalar(250));
+    plan(cv::Rect(0, 0, 100, 20)).setTo(100);
+    plan(cv::Rect(0, 20, 100, 5)).setTo(0);
+    EXPECT_EQ(roads::free_space_threshold(plan, 128, &plateau), 128);
+    EXPECT_EQ(plateau, -1);
+    // Paper that is itself grey (238) with nothing brighter is the free space, not a plateau.
+    cv::Mat paper(100, 100, CV_8UC1, cv::Scalar(238));
+    paper.row(50).setTo(20);
+    EXPECT_EQ(roads::free_space_threshold(paper, 128), 128);
+    // A small grey patch (5%, a shaded room) does not count.
+    cv::Mat patch(100, 100, CV_8UC1, cv::Scalar(255));
+    patch(cv::Rect(0, 0, 50, 10)).setTo(180);
+    EXPECT_EQ(roads::free_space_threshold(patch, 128), 128);
+    // Two plateaus: the brighter one (here grey walls at 211 over an outside at 180) decides.
+    cv::Mat two(100, 100, CV_8UC1, cv::Scalar(255));
+    two(cv::Rect(0, 0, 100, 30)).setTo(180);
+    two(cv::Rect(0, 30, 100, 12)).setTo(211);
+    EXPECT_EQ(roads::free_space_threshold(two, 128, &plateau), 213);
+    EXPECT_EQ(plateau, 211);
 }
 
 TEST(RoadTrain, DeterministicForASeed) {

@@ -212,6 +212,13 @@ sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::jso
                             {"seed", model->card.contains("training") ? model->card["training"].value("seed", 0) : 0}};
     params["road_threshold"] = o.road_threshold >= 0 ? o.road_threshold : model->params.threshold;
     params["road_width_px"] = r.stats.road_width_px;
+    if (r.free_threshold >= 0) {
+        params["free_threshold"] = r.free_threshold;
+        if (r.grey_plateau >= 0)
+            cli::log(1, "free space: brighter than " + std::to_string(r.free_threshold) + " (above the plateau of grey " +
+                            std::to_string(r.grey_plateau) + ", unknown or filled, not free; the card says " +
+                            std::to_string(model->params.free_threshold) + ")");
+    }
     r.sam.props().provenance.model = std::filesystem::path(o.road_model).filename().string();
     return std::move(r.sam);
 }

@@ -997,6 +997,7 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     }
 
     // 5b. The part the user's destinations span.
+    const bool had_roads = !net.roads.empty();
     if (!opt.destinations.empty())
         restrict_to_destinations(net, opt.destinations, opt.destination_snap_px >= 0 ? opt.destination_snap_px : 4.0 * width,
                                  opt.free_space, opt.destination_spur_px >= 0 ? opt.destination_spur_px : 25.0 * width, width, st);
@@ -1009,6 +1010,9 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     no.bend_min_end_m = no.bend_window_m;
     no.max_deviation_m = opt.max_deviation_px;
     simplify_road_network(net, no);
+    if (net.roads.empty() && had_roads && !opt.destinations.empty())
+        throw Error("no road in the mask that the " + std::to_string(opt.destinations.size()) +
+                    " destinations reach (every one too far from a road, or alone on a piece of road)");
     if (net.roads.empty()) throw Error("no road in the mask (only skeleton fragments shorter than --min-branch)");
 
     // 7. Each cluster's arm offset: node_k x its widest arm (the mask's width), or the upper

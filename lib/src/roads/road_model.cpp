@@ -1,6 +1,7 @@
 #include "sam/roads/road_model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -164,6 +165,36 @@ cv::Mat road_probability(const cv::Mat& image, RoadModel& model) {
     return out;
 }
 
+int free_space_threshold(const cv::Mat& grey, int base, int* plateau) {
+    if (plateau) *plateau = -1;
+    if (grey.empty() || grey.type() != CV_8UC1) return base;
+    std::array<double, 256> hist{};
+    for (int y = 0; y < grey.rows; ++y) {
+        const auto* row = grey.ptr<unsigned char>(y);
+        for (int x = 0; x < grey.cols; ++x) hist[row[x]] += 1;
+    }
+    const double min_mass = 0.10 * static_cast<double>(grey.total());  // 3%: thin light ink too (eval/README.md)
+    // Free space brighter than the plateau must remain: the paper of a plan (236-255 in the
+    // generated ones) is no plateau to rise above.
+    std::array<double, 257> above{};  // above[v]: pixels at v or brighter
+    for (int v = 255; v >= 0; --v) above[static_cast<std::size_t>(v)] = above[static_cast<std::size_t>(v) + 1] + hist[static_cast<std::size_t>(v)];
+    const double min_free = 0.05 * static_cast<double>(grey.total());
+    int best = -1;
+    for (int v = std::max(base + 1, 2); v <= 240; ++v) {
+        if (above[static_cast<std::size_t>(v) + 6] < min_free) break;
+        double mass = 0;
+        bool peak = true;
+        for (int d = -2; d <= 2; ++d) {
+            mass += hist[static_cast<std::size_t>(v + d)];
+            if (d != 0 && hist[static_cast<std::size_t>(v + d)] > hist[static_cast<std::size_t>(v)]) peak = false;
+        }
+        if (peak && mass >= min_mass) best = v;
+    }
+    if (best < 0) return base;
+    if (plateau) *plateau = best;
+    return std::max(base, best + 2);
+}
+
 RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const RoadReadOptions& o) {
     RoadReadResult r;
     const cv::Mat prob = road_probability(image, model);
@@ -178,7 +209,8 @@ RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const Roa
         cv::Mat grey;
         if (image.channels() == 1) grey = image;
         else cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
-        fo.free_space = grey > model.params.free_threshold;
+        r.free_threshold = free_space_threshold(grey, model.params.free_threshold, &r.grey_plateau);
+        fo.free_space = grey > r.free_threshold;
     }
     r.sam = osm::sam_from_mask(bin, fo, &r.stats);
     return r;

@@ -88,7 +88,17 @@ struct RoadReadResult {
     Sam sam;
     cv::Mat mask;  // the binary road mask the SAM was read from (native size, 0 / 255)
     osm::FromMaskStats stats;
+    int free_threshold = -1;  // with free_space_width: the grey level above which pixels were free
+    int grey_plateau = -1;    // the mid grey that raised it (free_space_threshold), -1 = none
 };
+
+// The grey level above which a pixel of a plan counts as free space: base (the card's
+// free_threshold), raised to just above the brightest large plateau of one grey between base and
+// 240 (a grey level and its 2 neighbours either side holding 10% of the pixels or more, peaking
+// at that level, with 5% of the pixels brighter by 6 or more, the free space): an occupancy grid's unknown cells (map_server's 205, 128-230 in other maps) or
+// a plan's grey fill outside the building or in its walls, which are not free space. plateau
+// (optional): that grey, -1 when none raised it.
+int free_space_threshold(const cv::Mat& grey, int base, int* plateau = nullptr);
 
 // The whole read: probability -> mask (native size) -> sam_from_mask. Throws Error when the
 // mask holds no road.
