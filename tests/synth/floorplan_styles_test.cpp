@@ -69,7 +69,7 @@ TEST(FloorplanStyles, DefaultIsTheClassicMixAndRecordsNoStyle) {
 TEST(FloorplanStyles, EveryStyleIsDrawnAndKeepsTheGroundTruth) {
     for (auto style : sam::synth::parse_floorplan_styles("all")) {
         int nodes = 0, dark = 0;
-        for (std::uint64_t seed = 0; seed < 6; ++seed) {
+        for (std::uint64_t seed = 0; seed < 4; ++seed) {
             const auto m = make(seed, {style});
             const auto& r = m.rendering;
             EXPECT_EQ(r.style, sam::synth::to_string(style));

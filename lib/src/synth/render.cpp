@@ -519,26 +519,22 @@ Rendering render_floorplan(const World& world, std::uint64_t seed, const RenderO
         set_props(r, MapType::floorplan, size);
         return r;
     }
-    if (style == 0) {
-        r.image.setTo(wall_c, wall);
-        if (fstyle == FloorplanStyle::grey && wall_px >= 4 && xrng.chance(0.6)) {  // thick walls: outlined
-            std::vector<std::vector<cv::Point>> wc;
-            cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
-            cv::drawContours(r.image, wc, -1, cv::Scalar(dark, dark, dark), 1, cv::LINE_AA);
-        }
-    } else if (fstyle == FloorplanStyle::thin) {
+    auto outline_walls = [&](const cv::Scalar& colour, int px) {
         std::vector<std::vector<cv::Point>> wc;
         cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
-        cv::drawContours(r.image, wc, -1, wall_c, 1, cv::LINE_AA);
+        cv::drawContours(r.image, wc, -1, colour, px, cv::LINE_AA);
+    };
+    if (style == 0) {
+        r.image.setTo(wall_c, wall);
+        // Grey walls, when thick, outlined in the ink colour.
+        if (fstyle == FloorplanStyle::grey && wall_px >= 4 && xrng.chance(0.6)) outline_walls(cv::Scalar(dark, dark, dark), 1);
     } else {
+        // Outlined walls (thin-line CAD too: one pixel in its light colour), hatched or not.
         if (style == 1 && rng.chance(0.5)) {
-            cv::Mat hatch_img = r.image.clone();
             draw::PenStyle hp{1.0, 0.0, 0.0, line_c};
             draw::hatch(r.image, wall, cv::Rect(0, 0, W, H), pi / 4, std::max(3.0, wall_px * 1.2), hp, rng);
         }
-        std::vector<std::vector<cv::Point>> wc;
-        cv::findContours(wall.clone(), wc, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
-        cv::drawContours(r.image, wc, -1, wall_c, style == 2 ? 1 : thin, cv::LINE_AA);
+        outline_walls(wall_c, style == 2 ? 1 : thin);
     }
     // Textured floors (grey style: tiles or boards in most rooms, sometimes the corridors) and
     // tiled wet rooms (thin-line CAD).
