@@ -69,15 +69,18 @@ void hatch(cv::Mat& img, const cv::Mat& mask, const cv::Rect& roi_in, double ang
     cv::Mat sel;
     cv::bitwise_and(layer, m, sel);
     cv::Mat sub = img(roi);
-    // Blend the ink by its coverage so anti-aliased edges stay soft.
-    for (int y = 0; y < sub.rows; ++y) {
-        auto* row = sub.ptr<cv::Vec3b>(y);
-        const auto* a = sel.ptr<unsigned char>(y);
-        for (int x = 0; x < sub.cols; ++x) {
+    blend(sub, sel, pen.colour);
+}
+
+void blend(cv::Mat& img, const cv::Mat& coverage, const cv::Scalar& colour) {
+    for (int y = 0; y < img.rows; ++y) {
+        auto* row = img.ptr<cv::Vec3b>(y);
+        const auto* a = coverage.ptr<unsigned char>(y);
+        for (int x = 0; x < img.cols; ++x) {
             if (!a[x]) continue;
             const double f = a[x] / 255.0;
             for (int ch = 0; ch < 3; ++ch)
-                row[x][ch] = static_cast<unsigned char>(std::lround(row[x][ch] * (1 - f) + pen.colour[ch] * f));
+                row[x][ch] = static_cast<unsigned char>(std::lround(row[x][ch] * (1 - f) + colour[ch] * f));
         }
     }
 }

@@ -26,6 +26,10 @@ void stroke(cv::Mat& img, const std::vector<Vec2>& pts, bool closed, const PenSt
 void hatch(cv::Mat& img, const cv::Mat& mask, const cv::Rect& roi, double angle_rad, double spacing,
            const PenStyle& pen, Rng& rng);
 
+// Ink of colour over img (8UC3) by its coverage (8UC1, same size, 0-255), so that anti-aliased
+// edges stay soft.
+void blend(cv::Mat& img, const cv::Mat& coverage, const cv::Scalar& colour);
+
 // A zigzag squiggle from a to b with teeth pointing to side `out` (unit, px).
 void squiggle(cv::Mat& img, const Vec2& a, const Vec2& b, const Vec2& out, double amplitude, const PenStyle& pen, Rng& rng);
 

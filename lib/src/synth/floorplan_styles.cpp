@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "draw_util.hpp"
 #include "raster.hpp"
 
 namespace sam::synth::styles {
@@ -158,16 +159,7 @@ void grid_lines(cv::Mat& image, const cv::Mat& mask, double angle, double spacin
         }
     }
     layer &= mask;
-    for (int y = 0; y < image.rows; ++y) {
-        auto* row = image.ptr<cv::Vec3b>(y);
-        const auto* l = layer.ptr<unsigned char>(y);
-        for (int x = 0; x < image.cols; ++x) {
-            if (!l[x]) continue;
-            const double f = l[x] / 255.0;
-            for (int ch = 0; ch < 3; ++ch)
-                row[x][ch] = static_cast<unsigned char>(std::lround(row[x][ch] * (1 - f) + colour[ch] * f));
-        }
-    }
+    draw::blend(image, layer, colour);
 }
 
 cv::Mat room_mask(const Room& room, const Transform& T, cv::Size size) {
