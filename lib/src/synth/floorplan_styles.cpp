@@ -50,13 +50,7 @@ void occupancy_grid(cv::Mat& image, const cv::Mat& free_mask, const cv::Mat& clu
         cv::Mat shrunk;
         cv::erode(free_mask, shrunk, disc(rng.chance(0.5) ? 1 : 2));
         const float t = static_cast<float>(rng.uniform(0.2, 0.5));
-        for (int y = 0; y < size.height; ++y) {
-            const auto* sh = shrunk.ptr<unsigned char>(y);
-            const auto* nn = n.ptr<float>(y);
-            auto* f = free.ptr<unsigned char>(y);
-            for (int x = 0; x < size.width; ++x)
-                if (f[x] && !sh[x] && nn[x] > t) f[x] = 0;
-        }
+        free.setTo(0, (n > t) & ~shrunk);
     }
     // Occupied: where the scan met a wall, a band along the free space's border, thicker in
     // places (a wall seen from both sides, shelves against it).
@@ -66,25 +60,14 @@ void occupancy_grid(cv::Mat& image, const cv::Mat& free_mask, const cv::Mat& clu
     {
         const cv::Mat n = smooth_noise(size, rng.uniform(2.0, 5.0), rng);
         const float t = static_cast<float>(rng.uniform(0.2, 0.6));
-        for (int y = 0; y < size.height; ++y) {
-            const auto* nn = n.ptr<float>(y);
-            const auto* th = thick.ptr<unsigned char>(y);
-            auto* o = occupied.ptr<unsigned char>(y);
-            for (int x = 0; x < size.width; ++x)
-                if (th[x] && nn[x] > t) o[x] = 255;
-        }
+        occupied |= thick & (n > t);
     }
     occupied &= ~free;
     // Gaps: stretches of wall the scan never saw (glass, dark surfaces) stay unknown.
     {
         const cv::Mat n = smooth_noise(size, rng.uniform(3.0, 8.0), rng);
         const float t = static_cast<float>(rng.uniform(0.55, 0.85));
-        for (int y = 0; y < size.height; ++y) {
-            const auto* nn = n.ptr<float>(y);
-            auto* o = occupied.ptr<unsigned char>(y);
-            for (int x = 0; x < size.width; ++x)
-                if (nn[x] > t) o[x] = 0;
-        }
+        occupied.setTo(0, n > t);
     }
     image.create(size, CV_8UC3);
     image.setTo(unknown_c);
@@ -102,25 +85,29 @@ void occupancy_grid(cv::Mat& image, const cv::Mat& free_mask, const cv::Mat& clu
                             std::max(1, static_cast<int>(std::lround(rng.uniform(0.1, 0.5) * s))));
         const double angle = rng.uniform(0.0, 180.0);
         const bool rect = rng.chance(0.5), rim = rng.chance(0.4);
-        cv::Mat blob(size, CV_8UC1, cv::Scalar(0));
+        // Drawn in its bounding box only (a few hundred blobs on a map of a megapixel).
+        const int reach = static_cast<int>(std::ceil(std::hypot(axes.width, axes.height))) + 3;
+        const cv::Rect box = cv::Rect(x - reach, y - reach, 2 * reach + 1, 2 * reach + 1) & cv::Rect(0, 0, size.width, size.height);
+        const cv::Point at(x - box.x, y - box.y);
+        cv::Mat blob(box.size(), CV_8UC1, cv::Scalar(0));
         if (rect) {
             cv::Point2f corners[4];
             cv::RotatedRect(cv::Point2f(static_cast<float>(x), static_cast<float>(y)),
                             cv::Size2f(static_cast<float>(2 * axes.width), static_cast<float>(2 * axes.height)),
                             static_cast<float>(angle)).points(corners);
             std::vector<cv::Point> pts(corners, corners + 4);
+            for (auto& p : pts) p -= box.tl();
             cv::fillConvexPoly(blob, pts, cv::Scalar(255), cv::LINE_8);
         } else {
-            cv::ellipse(blob, cv::Point(x, y), axes, angle, 0, 360, cv::Scalar(255), cv::FILLED, cv::LINE_8);
+            cv::ellipse(blob, at, axes, angle, 0, 360, cv::Scalar(255), cv::FILLED, cv::LINE_8);
         }
-        blob &= clutter_mask;
+        blob &= clutter_mask(box);
+        cv::Mat sub = image(box);
+        sub.setTo(occ_c, blob);
         if (rim) {
             cv::Mat inside;
             cv::erode(blob, inside, disc(1));
-            image.setTo(occ_c, blob);
-            image.setTo(unknown_c, inside);
-        } else {
-            image.setTo(occ_c, blob);
+            sub.setTo(unknown_c, inside);
         }
     }
     // Small clutter anywhere in the free space away from its border (legs, bins, people), and
