@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "sam/error.hpp"
 #include "sam/io/file.hpp"
@@ -135,8 +136,9 @@ TEST(ImageFormats, OneBitTiffAndPngReadAsBlackAndWhite) {
     EXPECT_EQ(b.at<cv::Vec3b>(10, 60), cv::Vec3b(255, 255, 255));
 }
 
-// An APP1 Exif segment holding only IFD0's Orientation, inserted after the JPEG's SOI.
-std::vector<unsigned char> with_orientation(std::vector<unsigned char> jpg, int orientation, bool little_endian) {
+// A TIFF-structured EXIF block holding only IFD0's Orientation (as a JPEG's APP1 segment and a
+// PNG's eXIf chunk carry it).
+std::vector<unsigned char> exif_block(int orientation, bool little_endian) {
     std::vector<unsigned char> tiff;
     auto u16 = [&](unsigned v) {
         if (little_endian) tiff.insert(tiff.end(), {uchar(v & 0xFF), uchar(v >> 8)});
@@ -153,6 +155,12 @@ std::vector<unsigned char> with_orientation(std::vector<unsigned char> jpg, int 
     u16(0x0112), u16(3), u32(1);  // Orientation, SHORT, count 1
     u16(unsigned(orientation)), u16(0);
     u32(0);  // no next IFD
+    return tiff;
+}
+
+// An APP1 Exif segment holding only IFD0's Orientation, inserted after the JPEG's SOI.
+std::vector<unsigned char> with_orientation(std::vector<unsigned char> jpg, int orientation, bool little_endian) {
+    const std::vector<unsigned char> tiff = exif_block(orientation, little_endian);
     std::vector<unsigned char> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
     app1.insert(app1.end(), tiff.begin(), tiff.end());
     const std::size_t len = app1.size() - 2;
@@ -309,6 +317,255 @@ TEST(ImageFormats, GeoTiffKeepsItsGeoreferencing) {
     const std::string plain = (dir / "plain.tif").string();
     ASSERT_TRUE(cv::imwrite(plain, cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3))));
     EXPECT_FALSE(osm::read_map_page(plain).georef);
+}
+
+// The stored image turned as a viewer shows it for EXIF/TIFF orientation o, with OpenCV's
+// rotate and flip (not sam's apply_orientation, which is what is tested).
+cv::Mat as_viewed(const cv::Mat& stored, int o) {
+    cv::Mat out;
+    switch (o) {
+        case 2: cv::flip(stored, out, 1); break;
+        case 3: cv::rotate(stored, out, cv::ROTATE_180); break;
+        case 4: cv::flip(stored, out, 0); break;
+        case 5: cv::transpose(stored, out); break;  // transpose: the stored top-left stays
+        case 6: cv::rotate(stored, out, cv::ROTATE_90_CLOCKWISE); break;
+        case 7: cv::rotate(stored, out, cv::ROTATE_90_CLOCKWISE), cv::flip(out, out, 0); break;  // transverse
+        case 8: cv::rotate(stored, out, cv::ROTATE_90_COUNTERCLOCKWISE); break;
+        default: out = stored.clone();
+    }
+    return out;
+}
+
+bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+}
+
+// A map whose every pixel differs, so that any turn or flip shows: 24 x 16, 8-bit BGR.
+cv::Mat distinct_pixels() {
+    cv::Mat m(16, 24, CV_8UC3);
+    for (int y = 0; y < m.rows; ++y)
+        for (int x = 0; x < m.cols; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(10 * x), uchar(15 * y), uchar(x < 12 ? 40 : 220));
+    return m;
+}
+
+std::uint32_t crc32(const unsigned char* p, std::size_t n) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (std::size_t i = 0; i < n; ++i) {
+        c ^= p[i];
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+// A PNG chunk (length, type, data, CRC) inserted right after IHDR, or before IEND.
+std::vector<unsigned char> with_chunk(std::vector<unsigned char> png, const char* type, const std::vector<unsigned char>& data,
+                                      bool before_iend = false, std::uint32_t declared = 0xFFFFFFFFu) {
+    const std::uint32_t len = declared == 0xFFFFFFFFu ? std::uint32_t(data.size()) : declared;
+    std::vector<unsigned char> chunk = {uchar(len >> 24), uchar(len >> 16), uchar(len >> 8), uchar(len)};
+    chunk.insert(chunk.end(), type, type + 4);
+    chunk.insert(chunk.end(), data.begin(), data.end());
+    const std::uint32_t crc = crc32(chunk.data() + 4, chunk.size() - 4);
+    chunk.insert(chunk.end(), {uchar(crc >> 24), uchar(crc >> 16), uchar(crc >> 8), uchar(crc)});
+    png.insert(before_iend ? png.end() - 12 : png.begin() + 33, chunk.begin(), chunk.end());
+    return png;
+}
+
+// The TIFF with IFD0 written again at its end, holding one more SHORT tag (sorted in), and the
+// header pointing at it: the strips and every other entry stay where they were.
+std::vector<unsigned char> with_tiff_tag(std::vector<unsigned char> b, unsigned tag, unsigned value) {
+    const bool le = b[0] == 'I';
+    auto r16 = [&](std::size_t o) { return le ? unsigned(b[o] | (b[o + 1] << 8)) : unsigned((b[o] << 8) | b[o + 1]); };
+    auto r32 = [&](std::size_t o) { return le ? r16(o) | (r16(o + 2) << 16) : (r16(o) << 16) | r16(o + 2); };
+    std::vector<unsigned char> ifd;
+    auto w16 = [&](unsigned v) {
+        if (le) ifd.insert(ifd.end(), {uchar(v & 0xFF), uchar(v >> 8)});
+        else ifd.insert(ifd.end(), {uchar(v >> 8), uchar(v & 0xFF)});
+    };
+    auto w32 = [&](unsigned v) { le ? (w16(v & 0xFFFF), w16(v >> 16)) : (w16(v >> 16), w16(v & 0xFFFF)); };
+    const std::size_t at = r32(4);
+    const unsigned n = r16(at);
+    w16(n + 1);
+    bool added = false;
+    for (unsigned e = 0; e <= n; ++e) {
+        const bool last = e == n;
+        if (!added && (last || r16(at + 2 + 12 * e) > tag)) {
+            w16(tag), w16(3), w32(1), w16(value), w16(0);
+            added = true;
+        }
+        if (!last) ifd.insert(ifd.end(), b.begin() + long(at + 2 + 12 * e), b.begin() + long(at + 14 + 12 * e));
+    }
+    w32(r32(at + 2 + 12 * n));  // the next IFD, as it was
+    if (b.size() % 2) b.push_back(0);
+    const auto off = static_cast<std::uint32_t>(b.size());
+    b.insert(b.end(), ifd.begin(), ifd.end());
+    for (int k = 0; k < 4; ++k) b[std::size_t(le ? 4 + k : 7 - k)] = uchar(off >> (8 * k));
+    return b;
+}
+
+// A scanner TIFF with Orientation 2-8 comes out as a viewer shows it, and turned once only:
+// OpenCV 4.6's TIFF decoder applies the tag itself, IMREAD_UNCHANGED or not (measured for
+// strips, LZW, deflate, JPEG and YCbCr, band-interleaved, 16-bit tiled and 1-bit TIFFs), so
+// decode_image leaves TIFF orientation to it. Both byte orders (GDAL writes the big-endian one).
+TEST(ImageFormats, TiffOrientationIsAppliedOnce) {
+    const auto dir = test::scratch_dir("image_formats_tiff_orientation");
+    const cv::Mat stored = distinct_pixels();
+    std::vector<cv::Mat> rgb;
+    cv::split(stored, rgb);
+    std::swap(rgb[0], rgb[2]);
+    const std::string big = (dir / "big_endian.tif").string();
+    gdal_write("GTiff", big, rgb, {"ENDIANNESS=BIG", "PHOTOMETRIC=RGB"});
+    const auto mm = io::read_bytes(big);
+    ASSERT_EQ(mm[0], 'M');
+    const auto ii = encode(stored, ".tif");
+    ASSERT_EQ(ii[0], 'I');
+    for (const auto* tif : {&ii, &mm})
+        for (int o = 1; o <= 8; ++o) {
+            const cv::Mat m = io::decode_image(with_tiff_tag(*tif, 274, unsigned(o)), "scan.tif");
+            EXPECT_TRUE(same_pixels(m, as_viewed(stored, o))) << char((*tif)[0]) << " orientation " << o;
+        }
+    // 16-bit grey too (OpenCV reads it on another path than 8-bit).
+    cv::Mat grey, grey16;
+    cv::cvtColor(stored, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(grey16, CV_16U, 257);
+    cv::Mat viewed;
+    cv::cvtColor(as_viewed(grey, 6), viewed, cv::COLOR_GRAY2BGR);
+    EXPECT_TRUE(same_pixels(io::decode_image(with_tiff_tag(encode(grey16, ".tif"), 274, 6), "scan16.tif"), viewed));
+    // Orientation 0 and 9 (out of range): libtiff keeps the stored pixels.
+    for (unsigned o : {0u, 9u, 65535u}) EXPECT_TRUE(same_pixels(io::decode_image(with_tiff_tag(ii, 274, o), "odd.tif"), stored)) << o;
+}
+
+// A PNG's eXIf chunk (a TIFF-structured EXIF block, no "Exif\0\0" prefix) gives its orientation:
+// OpenCV 4.6 ignores the chunk, decode_image applies it like a JPEG's.
+TEST(ImageFormats, PngExifOrientationIsApplied) {
+    const cv::Mat stored = distinct_pixels();
+    const auto png = encode(stored, ".png");
+    for (bool le : {true, false})
+        for (int o = 1; o <= 8; ++o) {
+            const cv::Mat m = io::decode_image(with_chunk(png, "eXIf", exif_block(o, le)), "photo.png");
+            EXPECT_TRUE(same_pixels(m, as_viewed(stored, o))) << le << " orientation " << o;
+        }
+    // After the image data (the chunk's place is not fixed), and with JPEG's "Exif\0\0" prefix
+    // that some writers keep.
+    EXPECT_TRUE(same_pixels(io::decode_image(with_chunk(png, "eXIf", exif_block(8, true), true), "late.png"), as_viewed(stored, 8)));
+    auto prefixed = exif_block(3, false);
+    prefixed.insert(prefixed.begin(), {'E', 'x', 'i', 'f', 0, 0});
+    EXPECT_TRUE(same_pixels(io::decode_image(with_chunk(png, "eXIf", prefixed), "prefixed.png"), as_viewed(stored, 3)));
+    // image_size gives the viewer's size from the header without decoding.
+    const auto dir = test::scratch_dir("image_formats_png_exif");
+    const auto path = dir / "turned.png";
+    const auto turned = with_chunk(png, "eXIf", exif_block(6, true));
+    test::write_text(path, std::string(turned.begin(), turned.end()));
+    const io::ImageSize size = io::image_size(path.string());
+    EXPECT_EQ(size.width, 16);
+    EXPECT_EQ(size.height, 24);
+}
+
+// Odd or damaged metadata is ignored: the pixels come out as stored, nothing is read past a
+// chunk or segment (the ASan stage of scripts/test runs this too).
+TEST(ImageFormats, BadOrientationMetadataIsIgnored) {
+    const cv::Mat stored = distinct_pixels();
+    const auto png = encode(stored, ".png");
+    auto put32 = [](std::vector<unsigned char>& t, std::size_t at, std::uint32_t v, bool le) {
+        for (int k = 0; k < 4; ++k) t[at + std::size_t(k)] = uchar(v >> (8 * (le ? k : 3 - k)));
+    };
+    std::vector<std::pair<std::string, std::vector<unsigned char>>> blocks;
+    for (bool le : {true, false}) {
+        for (int o : {0, 9, 255}) blocks.emplace_back("orientation " + std::to_string(o), exif_block(o, le));
+        auto b = exif_block(6, le);
+        put32(b, 4, 0xFFFFFFF0u, le);  // IFD offset far past the block
+        blocks.emplace_back("IFD offset past the end", b);
+        b = exif_block(6, le);
+        put32(b, 4, std::uint32_t(b.size() - 1), le);  // IFD's entry count cut in half
+        blocks.emplace_back("IFD at the last byte", b);
+        b = exif_block(6, le);
+        put32(b, 14, 3, le);  // count 3 SHORTs: 6 bytes, so at an offset
+        put32(b, 18, 0xFFFFFFFEu, le);
+        blocks.emplace_back("value offset past the end", b);
+        b = exif_block(6, le);
+        b.resize(16);  // cut inside the entry
+        blocks.emplace_back("cut inside the entry", b);
+        blocks.emplace_back("header only", std::vector<unsigned char>(b.begin(), b.begin() + 4));
+    }
+    blocks.emplace_back("empty", std::vector<unsigned char>{});
+    blocks.emplace_back("not TIFF", std::vector<unsigned char>{'X', 'X', 0, 42, 0, 0, 0, 8, 0, 0});
+    for (const auto& [what, block] : blocks) {
+        EXPECT_TRUE(same_pixels(io::decode_image(with_chunk(png, "eXIf", block), "odd.png"), stored)) << "eXIf: " << what;
+        // The same blocks in a JPEG's APP1 segment.
+        const auto jpg = encode(stored, ".jpg", {cv::IMWRITE_JPEG_QUALITY, 95});
+        std::vector<unsigned char> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+        app1.insert(app1.end(), block.begin(), block.end());
+        app1[2] = uchar((app1.size() - 2) >> 8), app1[3] = uchar((app1.size() - 2) & 0xFF);
+        auto odd = jpg;
+        odd.insert(odd.begin() + 2, app1.begin(), app1.end());
+        EXPECT_EQ(io::decode_image(odd, "odd.jpg").size(), stored.size()) << "APP1: " << what;
+    }
+    // 65535 entries declared in a block that holds one: the one is read, nothing past the block.
+    for (bool le : {true, false}) {
+        auto b = exif_block(6, le);
+        b[le ? 8 : 9] = 0xFF, b[le ? 9 : 8] = 0xFF;
+        b.resize(b.size() - 4);
+        EXPECT_TRUE(same_pixels(io::decode_image(with_chunk(png, "eXIf", b), "many.png"), as_viewed(stored, 6))) << le;
+    }
+    // A chunk whose length runs past the file: check_png refuses it as cut short, not a crash.
+    EXPECT_THROW(io::decode_image(with_chunk(png, "eXIf", exif_block(6, true), false, 0x7FFFFFF0u), "cut.png"), FormatError);
+    // A TIFF whose IFD offset points past the file: OpenCV's decoder says so, named.
+    auto tif = encode(stored, ".tif");
+    put32(tif, 4, 0xFFFFFF00u, true);
+    EXPECT_NE(message_of([&] { io::decode_image(tif, "bogus.tif"); }).find("bogus.tif"), std::string::npos);
+}
+
+// A 12-bit scan stored in 16 bits (0-4095) whose file says so, PNG sBIT or TIFF MaxSampleValue,
+// is scaled by 255 / 4095 instead of / 257; without such a marker, or when the samples fill
+// the 16 bits (left-aligned, as PNG asks), / 257 as before: ordinary 16-bit images are never
+// stretched.
+TEST(ImageFormats, TwelveBitScansAreScaledByTheirSignificantBits) {
+    cv::Mat grey(8, 16, CV_16UC1);
+    for (int x = 0; x < 16; ++x) grey.col(x).setTo(x * 273);  // 0 to 4095 in 16 steps
+    const auto png = encode(grey, ".png");
+    const cv::Mat dark = io::decode_image(png, "plain.png");
+    EXPECT_EQ(dark.at<cv::Vec3b>(0, 15), cv::Vec3b(16, 16, 16));  // no marker: 4095 / 257, kept
+    const cv::Mat m = io::decode_image(with_chunk(png, "sBIT", {12}), "scan12.png");
+    EXPECT_EQ(m.at<cv::Vec3b>(0, 15), cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(m.at<cv::Vec3b>(0, 8), cv::Vec3b(136, 136, 136));  // 2184 * 255 / 4095
+    EXPECT_EQ(m.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+    // Left-aligned 12-bit samples (value * 16) with sBIT 12: / 257.
+    const cv::Mat shifted = io::decode_image(with_chunk(encode(grey * 16, ".png"), "sBIT", {12}), "shifted.png");
+    EXPECT_EQ(shifted.at<cv::Vec3b>(0, 15), cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(shifted.at<cv::Vec3b>(0, 8), cv::Vec3b(136, 136, 136));
+    // A grey page without white is scaled by the declared range, not stretched to its maximum.
+    const cv::Mat half = io::decode_image(with_chunk(encode(grey / 2, ".png"), "sBIT", {12}), "half.png");
+    EXPECT_EQ(half.at<cv::Vec3b>(0, 15), cv::Vec3b(128, 128, 128));  // 2048 * 255 / 4095
+    // RGB (three sBIT bytes) and RGBA (four; the alpha keeps / 257).
+    cv::Mat bgr(4, 4, CV_16UC3, cv::Scalar(0, 2048, 4095)), bgra(4, 4, CV_16UC4, cv::Scalar(0, 2048, 4095, 65535));
+    EXPECT_EQ(io::decode_image(with_chunk(encode(bgr, ".png"), "sBIT", {12, 12, 12}), "rgb.png").at<cv::Vec3b>(1, 1), cv::Vec3b(0, 128, 255));
+    EXPECT_EQ(io::decode_image(with_chunk(encode(bgra, ".png"), "sBIT", {12, 12, 12, 16}), "rgba.png").at<cv::Vec3b>(1, 1),
+              cv::Vec3b(0, 128, 255));
+    // Odd sBIT chunks are ignored (/ 257): wrong length, 0 or more than 16 bits, 16 bits.
+    for (const std::vector<unsigned char>& odd : std::vector<std::vector<unsigned char>>{{}, {12, 12}, {0}, {17}, {16}, {255}})
+        EXPECT_EQ(io::decode_image(with_chunk(png, "sBIT", odd), "odd.png").at<cv::Vec3b>(0, 15), cv::Vec3b(16, 16, 16)) << odd.size();
+    // TIFF: MaxSampleValue (281) 4095 in a 16-bit TIFF; samples above it keep / 257.
+    const auto tif = encode(grey, ".tif");
+    EXPECT_EQ(io::decode_image(tif, "plain.tif").at<cv::Vec3b>(0, 15), cv::Vec3b(16, 16, 16));
+    EXPECT_EQ(io::decode_image(with_tiff_tag(tif, 281, 4095), "scan12.tif").at<cv::Vec3b>(0, 15), cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(io::decode_image(with_tiff_tag(encode(grey * 16, ".tif"), 281, 4095), "full.tif").at<cv::Vec3b>(0, 15),
+              cv::Vec3b(255, 255, 255));
+    EXPECT_EQ(io::decode_image(with_tiff_tag(tif, 281, 65535), "max.tif").at<cv::Vec3b>(0, 15), cv::Vec3b(16, 16, 16));
+    // A true 12-bit TIFF (BitsPerSample 12, which OpenCV scales to 16 bits) stays as it is, also
+    // when it is so dark that the scaled samples are below 4096 and MaxSampleValue says 4095.
+    const auto dir = test::scratch_dir("image_formats_12bit");
+    const std::string packed = (dir / "packed12.tif").string();
+    {
+        GDALAllRegister();
+        GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+        std::unique_ptr<GDALDataset> ds(mem->Create("", 16, 8, 1, GDT_UInt16, nullptr));
+        cv::Mat values(8, 16, CV_16UC1, cv::Scalar(240));
+        ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 16, 8, values.data, 16, 8, GDT_UInt16, 0, 0), CE_None);
+        const char* opts[] = {"NBITS=12", nullptr};
+        std::unique_ptr<GDALDataset>(GetGDALDriverManager()->GetDriverByName("GTiff")->CreateCopy(
+                                         packed.c_str(), ds.get(), FALSE, const_cast<char**>(opts), nullptr, nullptr))
+            .reset();
+    }
+    EXPECT_EQ(io::decode_image(with_tiff_tag(io::read_bytes(packed), 281, 4095), "packed12.tif").at<cv::Vec3b>(0, 0), cv::Vec3b(15, 15, 15));
 }
 
 }  // namespace

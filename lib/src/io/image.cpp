@@ -76,6 +76,93 @@ std::int32_t le32(const unsigned char* p) {
     return static_cast<std::int32_t>(std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24));
 }
 
+// The tags of the first IFD of a TIFF-structured block ("II"/"MM" header): a TIFF file, or
+// the EXIF block of a JPEG's APP1 segment or a PNG's eXIf chunk. Every offset is checked
+// against the block: bogus offsets, counts or truncation leave the tags at their defaults.
+struct TiffTags {
+    std::uint32_t width = 0, height = 0;  // ImageWidth (256), ImageLength (257); 0 when absent
+    std::uint32_t bits = 0;               // BitsPerSample (258), the largest; 0 when absent
+    int orientation = 1;                  // Orientation (274): 1 (also when absent or not 1-8) to 8
+    std::uint32_t max_sample = 0;         // MaxSampleValue (281), else SMaxSampleValue (341); 0 when absent
+};
+
+TiffTags tiff_tags(const unsigned char* t, std::size_t n) {
+    TiffTags tags;
+    if (n < 8) return tags;
+    const bool le = t[0] == 'I' && t[1] == 'I';
+    if (!le && !(t[0] == 'M' && t[1] == 'M')) return tags;
+    auto u16 = [&](std::size_t o) { return le ? std::uint32_t(t[o] | (t[o + 1] << 8)) : std::uint32_t((t[o] << 8) | t[o + 1]); };
+    auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
+    const std::size_t ifd = u32(4);
+    if (ifd > n || n - ifd < 2) return tags;
+    const std::size_t entries = u16(ifd);
+    std::uint32_t smax = 0;
+    for (std::size_t e = 0; e < entries && (n - ifd - 2) / 12 > e; ++e) {
+        const std::size_t at = ifd + 2 + 12 * e;
+        const std::uint32_t tag = u16(at), type = u16(at + 2), count = u32(at + 4);
+        if (type != 3 && type != 4) continue;  // SHORT or LONG: all the tags read here
+        // The largest of the first few values (MaxSampleValue has one per sample), inline
+        // when they fit in 4 bytes, else at the offset the entry gives.
+        const std::size_t size = type == 3 ? 2 : 4, k = std::min<std::uint32_t>(count, 4);
+        std::size_t from = at + 8;
+        if (k * size > 4) {
+            from = u32(at + 8);
+            if (from > n || n - from < k * size) continue;
+        }
+        std::uint32_t value = 0;
+        for (std::size_t i = 0; i < k; ++i) value = std::max(value, type == 3 ? u16(from + 2 * i) : u32(from + 4 * i));
+        if (tag == 256) tags.width = value;
+        if (tag == 257) tags.height = value;
+        if (tag == 258) tags.bits = value;
+        if (tag == 274 && count == 1 && value >= 1 && value <= 8) tags.orientation = static_cast<int>(value);
+        if (tag == 281) tags.max_sample = value;
+        if (tag == 341) smax = value;
+    }
+    if (tags.max_sample == 0) tags.max_sample = smax;
+    return tags;
+}
+
+// What a PNG says beyond its pixels: the eXIf chunk's orientation and, for a 16-bit image, the
+// significant bits of its grey or colour samples (sBIT; alpha left out). Defaults where a chunk
+// is absent, cut short or out of range.
+struct PngInfo {
+    int orientation = 1;
+    int significant_bits = 0;  // 1-15 when sBIT says fewer than a 16-bit image's 16, else 0
+};
+
+PngInfo png_info(const std::vector<unsigned char>& b) {
+    PngInfo info;
+    if (b.size() < 33) return info;
+    const int depth = b[24], colour = b[25];
+    bool exif_seen = false;
+    std::size_t off = 8;
+    while (off + 12 <= b.size()) {
+        const std::size_t len = be32(&b[off]);
+        if (len > b.size() - off - 12) break;
+        const unsigned char* data = &b[off + 8];
+        if (std::memcmp(&b[off + 4], "IEND", 4) == 0) break;  // (eXIf may follow the IDAT chunks)
+        if (!exif_seen && std::memcmp(&b[off + 4], "eXIf", 4) == 0) {
+            exif_seen = true;
+            // Some writers keep JPEG's "Exif\0\0" prefix, which the PNG extension leaves out.
+            const std::size_t skip = len >= 6 && std::memcmp(data, "Exif\0\0", 6) == 0 ? 6 : 0;
+            info.orientation = tiff_tags(data + skip, len - skip).orientation;
+        }
+        if (std::memcmp(&b[off + 4], "sBIT", 4) == 0 && depth == 16) {
+            // Grey (0): one byte; RGB (2): three; grey + alpha (4): two; RGBA (6): four.
+            const std::size_t samples = colour == 0 ? 1 : colour == 2 ? 3 : colour == 4 ? 1 : colour == 6 ? 3 : 0;
+            const std::size_t expected = colour == 4 ? 2 : colour == 6 ? 4 : samples;
+            if (samples > 0 && len == expected) {
+                int bits = 0;
+                for (std::size_t i = 0; i < samples; ++i) bits = std::max(bits, int(data[i]));
+                const bool valid = std::all_of(data, data + samples, [](unsigned char v) { return v >= 1 && v <= 16; });
+                info.significant_bits = valid && bits <= 15 ? bits : 0;
+            }
+        }
+        off += 12 + len;
+    }
+    return info;
+}
+
 // Width and height from the header, where the format makes that cheap: PNG's IHDR, JPEG's
 // start-of-frame marker, BMP's info header, a classic TIFF's first IFD, PNM's first line,
 // WebP's VP8/VP8L/VP8X header. BigTIFF is bounded after decoding (and by OpenCV's own 1 Gpx
@@ -88,20 +175,8 @@ std::optional<ImageSize> header_size(const std::vector<unsigned char>& b, Format
     if (f == Format::tiff && b.size() >= 8) {
         // The first page's ImageWidth (256) and ImageLength (257) tags. OpenCV reads its own
         // limit (OPENCV_IO_MAX_IMAGE_PIXELS) once, before main, so it is 1 Gpx whatever we set.
-        const bool le = b[0] == 'I';
-        auto u16 = [&](std::size_t o) { return le ? std::uint32_t(b[o] | (b[o + 1] << 8)) : std::uint32_t((b[o] << 8) | b[o + 1]); };
-        auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
-        const std::size_t ifd = u32(4);
-        if (ifd + 2 > b.size()) return std::nullopt;
-        std::uint32_t width = 0, height = 0;
-        const std::size_t entries = u16(ifd);
-        for (std::size_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= b.size(); ++e) {
-            const std::size_t at = ifd + 2 + 12 * e;
-            const std::uint32_t tag = u16(at), type = u16(at + 2);
-            const std::uint32_t value = type == 3 ? u16(at + 8) : type == 4 ? u32(at + 8) : 0;
-            if (tag == 256) width = value;
-            if (tag == 257) height = value;
-        }
+        const TiffTags tags = tiff_tags(b.data(), b.size());
+        const std::uint32_t width = tags.width, height = tags.height;
         if (width == 0 || height == 0) return std::nullopt;  // OpenCV's decoder says what is wrong
         return ImageSize{static_cast<int>(std::min<std::uint32_t>(width, 0x7fffffff)),
                          static_cast<int>(std::min<std::uint32_t>(height, 0x7fffffff))};
@@ -251,28 +326,33 @@ int jpeg_orientation(const std::vector<unsigned char>& b) {
         if (m == 0xDA || m == 0xD9) break;  // start of scan: no metadata after it
         const std::size_t len = be16(&b[i + 2]);
         if (len < 2 || i + 2 + len > b.size()) break;
-        if (m == 0xE1 && len >= 16 && std::memcmp(&b[i + 4], "Exif\0\0", 6) == 0) {
-            const unsigned char* t = &b[i + 10];  // the TIFF header
-            const std::size_t n = len - 8;
-            const bool le = t[0] == 'I' && t[1] == 'I';
-            if (!le && !(t[0] == 'M' && t[1] == 'M')) return 1;
-            auto u16 = [&](std::size_t o) { return le ? std::uint32_t(t[o] | (t[o + 1] << 8)) : std::uint32_t((t[o] << 8) | t[o + 1]); };
-            auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
-            const std::size_t ifd = u32(4);
-            if (ifd + 2 > n) return 1;
-            const std::size_t entries = u16(ifd);
-            for (std::size_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= n; ++e) {
-                const std::size_t at = ifd + 2 + 12 * e;
-                if (u16(at) == 0x0112 && u16(at + 2) == 3) {
-                    const int v = static_cast<int>(u16(at + 8));
-                    return v >= 1 && v <= 8 ? v : 1;
-                }
-            }
-            return 1;
-        }
+        if (m == 0xE1 && len >= 16 && std::memcmp(&b[i + 4], "Exif\0\0", 6) == 0)
+            return tiff_tags(&b[i + 10], len - 8).orientation;  // the TIFF header follows "Exif\0\0"
         i += 2 + len;
     }
     return 1;
+}
+
+// A 16-bit image whose file says its samples have fewer significant bits, top = 2^bits - 1 (PNG
+// sBIT) or the TIFF's MaxSampleValue: when no grey or colour sample is above top, the samples
+// were stored as they came (a 12-bit scan's 0-4095), so they are scaled by 255 / top instead of
+// / 257 (which would leave the map nearly black). Samples above top are left-aligned, as the
+// PNG specification asks, and keep / 257. Alpha keeps / 257. Other images are left as they are.
+void scale_significant_bits(cv::Mat& img, std::uint32_t top) {
+    if (img.depth() != CV_16U || top == 0 || top >= 65535) return;
+    std::vector<cv::Mat> planes;
+    cv::split(img, planes);
+    const int colour = img.channels() == 2 || img.channels() == 4 ? img.channels() - 1 : img.channels();
+    double most = 0;
+    for (int c = 0; c < colour; ++c) {
+        double m = 0;
+        cv::minMaxLoc(planes[std::size_t(c)], nullptr, &m);
+        most = std::max(most, m);
+    }
+    if (most > double(top)) return;
+    for (int c = 0; c < img.channels(); ++c)
+        planes[std::size_t(c)].convertTo(planes[std::size_t(c)], CV_8U, c < colour ? 255.0 / double(top) : 1.0 / 257.0);
+    cv::merge(planes, img);
 }
 
 // The pixels as a viewer shows them: EXIF orientation 2-8 applied (OpenCV's own ExifTransform).
@@ -348,7 +428,19 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     if (reports_corruption(decoder)) throw FormatError(name, 0, "corrupt " + format_name(f) + " image data: " + decoder_lines(decoder));
     if (double(img.cols) * double(img.rows) > double(limit))
         throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
+    // OpenCV 4.6's TIFF decoder applies the Orientation tag itself, IMREAD_UNCHANGED or not
+    // (tests/io/image_formats_test.cpp, TiffOrientation...); its JPEG and PNG decoders do not.
     if (f == Format::jpeg) apply_orientation(img, jpeg_orientation(bytes));
+    if (f == Format::png) {
+        const PngInfo png = png_info(bytes);
+        apply_orientation(img, png.orientation);
+        if (png.significant_bits > 0) scale_significant_bits(img, (1u << png.significant_bits) - 1);
+    }
+    if (f == Format::tiff) {
+        // Only a 16-bit TIFF's: OpenCV scales 12-bit (BitsPerSample 12) samples to 16 bits itself.
+        const TiffTags tags = tiff_tags(bytes.data(), bytes.size());
+        if (tags.bits == 16) scale_significant_bits(img, tags.max_sample);
+    }
     return to_map_pixels(img, name);
 }
 
@@ -396,7 +488,9 @@ ImageSize image_size(const std::string& path) {
     const std::string name = display_name(path);
     if (sniff(b) == Format::png && b.size() >= 24) {
         check_png(b, name);
-        return *header_size(b, Format::png);
+        const ImageSize stored = *header_size(b, Format::png);
+        // Orientation 5-8 (eXIf) turns the image a quarter: the viewer's width is the stored height.
+        return png_info(b).orientation >= 5 ? ImageSize{stored.height, stored.width} : stored;
     }
     const cv::Mat m = decode_image(b, name);
     return {m.cols, m.rows};
