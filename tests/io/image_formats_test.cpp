@@ -370,9 +370,10 @@ std::vector<unsigned char> with_chunk(std::vector<unsigned char> png, const char
     return png;
 }
 
-// The TIFF with IFD0 written again at its end, holding one more SHORT tag (sorted in), and the
-// header pointing at it: the strips and every other entry stay where they were.
-std::vector<unsigned char> with_tiff_tag(std::vector<unsigned char> b, unsigned tag, unsigned value) {
+// The TIFF with its IFD number ifd (0 = the first page's) written again at its end, holding one
+// more SHORT tag (sorted in), and the header or the IFD before pointing at it: the strips and
+// every other entry stay where they were.
+std::vector<unsigned char> with_tiff_tag(std::vector<unsigned char> b, unsigned tag, unsigned value, int ifd_index = 0) {
     const bool le = b[0] == 'I';
     auto r16 = [&](std::size_t o) { return le ? unsigned(b[o] | (b[o + 1] << 8)) : unsigned((b[o] << 8) | b[o + 1]); };
     auto r32 = [&](std::size_t o) { return le ? r16(o) | (r16(o + 2) << 16) : (r16(o) << 16) | r16(o + 2); };
@@ -382,7 +383,9 @@ std::vector<unsigned char> with_tiff_tag(std::vector<unsigned char> b, unsigned 
         else ifd.insert(ifd.end(), {uchar(v >> 8), uchar(v & 0xFF)});
     };
     auto w32 = [&](unsigned v) { le ? (w16(v & 0xFFFF), w16(v >> 16)) : (w16(v >> 16), w16(v & 0xFFFF)); };
-    const std::size_t at = r32(4);
+    std::size_t pointer = 4;  // where the offset of the IFD to rewrite is
+    for (int i = 0; i < ifd_index; ++i) pointer = r32(pointer) + 2 + 12 * r16(r32(pointer));
+    const std::size_t at = r32(pointer);
     const unsigned n = r16(at);
     w16(n + 1);
     bool added = false;
@@ -398,7 +401,7 @@ std::vector<unsigned char> with_tiff_tag(std::vector<unsigned char> b, unsigned 
     if (b.size() % 2) b.push_back(0);
     const auto off = static_cast<std::uint32_t>(b.size());
     b.insert(b.end(), ifd.begin(), ifd.end());
-    for (int k = 0; k < 4; ++k) b[std::size_t(le ? 4 + k : 7 - k)] = uchar(off >> (8 * k));
+    for (int k = 0; k < 4; ++k) b[pointer + std::size_t(le ? k : 3 - k)] = uchar(off >> (8 * k));
     return b;
 }
 
@@ -432,6 +435,42 @@ TEST(ImageFormats, TiffOrientationIsAppliedOnce) {
     EXPECT_TRUE(same_pixels(io::decode_image(with_tiff_tag(encode(grey16, ".tif"), 274, 6), "scan16.tif"), viewed));
     // Orientation 0 and 9 (out of range): libtiff keeps the stored pixels.
     for (unsigned o : {0u, 9u, 65535u}) EXPECT_TRUE(same_pixels(io::decode_image(with_tiff_tag(ii, 274, o), "odd.tif"), stored)) << o;
+}
+
+// The other pages of a TIFF are read by GDAL, which leaves them as stored: sam applies their
+// Orientation tag (the page's own IFD). A GeoTIFF's geotransform turns with its pixels.
+TEST(ImageFormats, TiffPageOrientationAndGeoreferencingTurnTogether) {
+    const auto dir = test::scratch_dir("image_formats_tiff_pages_orientation");
+    const cv::Mat stored = distinct_pixels();
+    const std::string two = (dir / "two.tif").string();
+    ASSERT_TRUE(cv::imwrite(two, std::vector<cv::Mat>{stored, stored}));
+    for (int o : {1, 3, 6, 7, 8}) {
+        const std::string path = (dir / ("page2_" + std::to_string(o) + ".tif")).string();
+        const auto turned = with_tiff_tag(io::read_bytes(two), 274, unsigned(o), 1);
+        test::write_text(path, std::string(turned.begin(), turned.end()));
+        EXPECT_TRUE(same_pixels(osm::read_map_page(path, {1}).image, stored)) << o;  // page 1 has none
+        EXPECT_TRUE(same_pixels(osm::read_map_page(path, {2}).image, as_viewed(stored, o))) << o;
+    }
+    // A GeoTIFF with Orientation 6 (90 degrees clockwise to view): the viewed top-left corner is
+    // the stored bottom-left, the viewed bottom-right (16, 24) the stored top-right (24, 0).
+    const double gt[6] = {500000, 0.5, 0, 1200000, 0, -0.5};
+    std::vector<cv::Mat> rgb;
+    cv::split(stored, rgb);
+    std::swap(rgb[0], rgb[2]);
+    const std::string geo = (dir / "geo.tif").string();
+    gdal_write("GTiff", geo, rgb, {"PHOTOMETRIC=RGB"}, nullptr, gt, 32648);
+    {
+        const std::string path = (dir / "geo6.tif").string();
+        const auto turned = with_tiff_tag(io::read_bytes(geo), 274, 6);
+        test::write_text(path, std::string(turned.begin(), turned.end()));
+        const auto page = osm::read_map_page(path);
+        EXPECT_TRUE(same_pixels(page.image, as_viewed(stored, 6)));
+        ASSERT_TRUE(page.georef);
+        const auto& g = page.georef->geotransform;
+        auto at = [&](double u, double v) { return std::pair<double, double>(g[0] + g[1] * u + g[2] * v, g[3] + g[4] * u + g[5] * v); };
+        EXPECT_EQ(at(0, 0), std::make_pair(gt[0], gt[3] + gt[5] * 16));
+        EXPECT_EQ(at(16, 24), std::make_pair(gt[0] + gt[1] * 24, gt[3]));
+    }
 }
 
 // A PNG's eXIf chunk (a TIFF-structured EXIF block, no "Exif\0\0" prefix) gives its orientation:

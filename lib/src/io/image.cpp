@@ -86,15 +86,20 @@ struct TiffTags {
     std::uint32_t max_sample = 0;         // MaxSampleValue (281), else SMaxSampleValue (341); 0 when absent
 };
 
-TiffTags tiff_tags(const unsigned char* t, std::size_t n) {
+// skip: the IFDs to pass first (a TIFF's page 2 is the second IFD, as GDAL's GTIFF_DIR:2).
+TiffTags tiff_tags(const unsigned char* t, std::size_t n, int skip = 0) {
     TiffTags tags;
     if (n < 8) return tags;
     const bool le = t[0] == 'I' && t[1] == 'I';
     if (!le && !(t[0] == 'M' && t[1] == 'M')) return tags;
     auto u16 = [&](std::size_t o) { return le ? std::uint32_t(t[o] | (t[o + 1] << 8)) : std::uint32_t((t[o] << 8) | t[o + 1]); };
     auto u32 = [&](std::size_t o) { return le ? (u16(o) | (u16(o + 2) << 16)) : ((u16(o) << 16) | u16(o + 2)); };
-    const std::size_t ifd = u32(4);
-    if (ifd > n || n - ifd < 2) return tags;
+    std::size_t ifd = u32(4);
+    for (int i = 0; i < skip; ++i) {  // the next-IFD offset after each IFD's entries
+        if (ifd > n || n - ifd < 2 || (n - ifd - 2) / 12 < u16(ifd) || n - ifd - 2 - 12 * std::size_t(u16(ifd)) < 4) return tags;
+        ifd = u32(ifd + 2 + 12 * std::size_t(u16(ifd)));
+    }
+    if (ifd == 0 || ifd > n || n - ifd < 2) return tags;
     const std::size_t entries = u16(ifd);
     std::uint32_t smax = 0;
     for (std::size_t e = 0; e < entries && (n - ifd - 2) / 12 > e; ++e) {
@@ -443,6 +448,12 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
     }
     return to_map_pixels(img, name);
 }
+
+int tiff_orientation(const std::vector<unsigned char>& bytes, int page) {
+    return page >= 1 && bytes.size() >= 8 ? tiff_tags(bytes.data(), bytes.size(), page - 1).orientation : 1;
+}
+
+void orient(cv::Mat& pixels, int orientation) { apply_orientation(pixels, orientation); }
 
 cv::Mat to_map_pixels(cv::Mat img, const std::string& name) {
     if (img.depth() != CV_8U) {

@@ -157,6 +157,26 @@ cv::Mat read_pixels(GDALDataset& ds, const std::string& name, const std::string&
     return io::to_map_pixels(img, name);
 }
 
+// A TIFF page's georeferencing for its pixels as turned by its Orientation tag (GDAL's
+// geotransform is for the pixels as stored, width x height): viewed (u, v) is stored
+// (x, y) = (a + b u + c v, d + e u + f v), composed into the geotransform.
+void orient_georef(std::optional<PageGeoref>& ref, int orientation, double width, double height) {
+    if (!ref || orientation < 2 || orientation > 8) return;
+    const double W = width, H = height;
+    // {a, b, c, d, e, f} for orientations 2-8 (flip, 180, flip vertically, transpose, 90
+    // clockwise, transverse, 90 counter-clockwise).
+    const double m[7][6] = {{W, -1, 0, 0, 0, 1}, {W, -1, 0, H, 0, -1}, {0, 1, 0, H, 0, -1}, {0, 0, 1, 0, 1, 0},
+                            {0, 0, 1, H, -1, 0}, {W, 0, -1, H, -1, 0}, {W, 0, -1, 0, 1, 0}};
+    const double* k = m[orientation - 2];
+    auto& g = ref->geotransform;
+    const std::array<double, 6> s = g;
+    for (int r = 0; r < 6; r += 3) {
+        g[std::size_t(r)] = s[std::size_t(r)] + s[std::size_t(r + 1)] * k[0] + s[std::size_t(r + 2)] * k[3];
+        g[std::size_t(r + 1)] = s[std::size_t(r + 1)] * k[1] + s[std::size_t(r + 2)] * k[4];
+        g[std::size_t(r + 2)] = s[std::size_t(r + 1)] * k[2] + s[std::size_t(r + 2)] * k[5];
+    }
+}
+
 std::optional<PageGeoref> georef_of(GDALDataset& ds) {
     double gt[6];
     if (ds.GetGeoTransform(gt) != CE_None) return std::nullopt;
@@ -225,9 +245,11 @@ MapPage read_map_page(const std::string& path, const PageOptions& options) {
         throw FormatError(name, 0, "has " + std::to_string(out.pages) + (out.pages == 1 ? " page" : " pages") + ", not " +
                                        std::to_string(options.page));
     if (kind == Kind::tiff && options.page == 1) {
-        // Page 1 through OpenCV as every image (its truncation checks); GDAL for the georeferencing.
+        // Page 1 through OpenCV as every image (its truncation checks, and it applies the
+        // Orientation tag); GDAL for the georeferencing, turned alike.
         out.image = io::decode_image(bytes, name);
         out.georef = georef_of(*ds);
+        orient_georef(out.georef, io::tiff_orientation(bytes, 1), ds->GetRasterXSize(), ds->GetRasterYSize());
         return out;
     }
     const std::string at = out.pages > 1 ? "page " + std::to_string(options.page) + ": " : std::string();
@@ -237,7 +259,14 @@ MapPage read_map_page(const std::string& path, const PageOptions& options) {
         ds = std::move(page);
     }
     out.image = read_pixels(*ds, name, at);
-    if (kind == Kind::tiff) out.georef = georef_of(*ds);
+    if (kind == Kind::tiff) {
+        // GDAL leaves the page as stored: its Orientation tag is applied here, as OpenCV does
+        // for page 1 (docs/tools.md, Conventions: map images).
+        const int orientation = io::tiff_orientation(bytes, options.page);
+        io::orient(out.image, orientation);
+        out.georef = georef_of(*ds);
+        orient_georef(out.georef, orientation, ds->GetRasterXSize(), ds->GetRasterYSize());
+    }
     if (kind == Kind::pdf) out.dpi = options.dpi;
     return out;
 }

@@ -34,6 +34,15 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
 // BGR, as decode_image gives them; FormatError naming name for another channel count.
 cv::Mat to_map_pixels(cv::Mat pixels, const std::string& name);
 
+// The Orientation tag (274) of a TIFF's page (1 = the first IFD): 1 (upright) to 8, 1 where
+// there is none, it is out of range or the file is not a TIFF. OpenCV applies it to the first
+// page in decode_image; GDAL, which reads the other pages, does not: orient() turns them.
+int tiff_orientation(const std::vector<unsigned char>& bytes, int page);
+
+// The pixels turned and flipped as an image viewer shows them for EXIF/TIFF orientation 2-8
+// (1 or another value: left as they are).
+void orient(cv::Mat& pixels, int orientation);
+
 // Width and height from the file header alone where the format allows (PNG, JPEG), else by
 // decoding.
 ImageSize image_size(const std::string& path);
