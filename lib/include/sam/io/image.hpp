@@ -23,9 +23,11 @@ inline constexpr std::size_t default_max_image_pixels = 100'000'000;
 std::size_t max_image_pixels();
 
 // Decodes an image as 8-bit BGR (alpha composited over white, grey expanded, 16 bit scaled to
-// 8, palette expanded, a JPEG's EXIF orientation applied so that the map is upright as a
-// viewer shows it). A TIFF's first page only (sam/osm/raster.hpp reads the others, PDF and
-// GeoTIFF georeferencing). "-" = stdin.
+// 8 (/ 257, or by 255 / (2^bits - 1) for samples that a PNG's sBIT or a 16-bit TIFF's
+// MaxSampleValue says have fewer bits, stored unshifted: docs/tools.md), palette expanded, the
+// orientation of a JPEG's EXIF, a PNG's eXIf chunk or a TIFF's tag applied so that the map is
+// upright as a viewer shows it). A TIFF's first page only (sam/osm/raster.hpp reads the
+// others, PDF and GeoTIFF georeferencing). "-" = stdin.
 // Throws IoError (missing/unreadable) or FormatError (unknown format, truncated, undecodable).
 cv::Mat read_image(const std::string& path);
 cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string& name);
@@ -43,8 +45,8 @@ int tiff_orientation(const std::vector<unsigned char>& bytes, int page);
 // (1 or another value: left as they are).
 void orient(cv::Mat& pixels, int orientation);
 
-// Width and height from the file header alone where the format allows (PNG, JPEG), else by
-// decoding.
+// Width and height from the file header alone where the format allows (PNG, JPEG; a PNG's
+// eXIf orientation 5-8 swaps them), else by decoding.
 ImageSize image_size(const std::string& path);
 
 // The bytes of image as PNG or JPEG, chosen by path's extension ("-" = PNG); UsageError for
