@@ -607,5 +607,71 @@ TEST(ImageFormats, TwelveBitScansAreScaledByTheirSignificantBits) {
     EXPECT_EQ(io::decode_image(with_tiff_tag(io::read_bytes(packed), 281, 4095), "packed12.tif").at<cv::Vec3b>(0, 0), cv::Vec3b(15, 15, 15));
 }
 
+// A little-endian TIFF written by hand: grey pages of 8, 12 (packed) or 16 bits, one strip each,
+// samples given as 16-bit values.
+std::vector<unsigned char> grey_tiff(const std::vector<std::pair<int, cv::Mat>>& pages) {
+    std::vector<unsigned char> b = {'I', 'I', 42, 0, 0, 0, 0, 0};
+    auto put16 = [&](std::size_t at, unsigned v) { b[at] = uchar(v & 0xFF), b[at + 1] = uchar(v >> 8); };
+    auto put32 = [&](std::size_t at, unsigned v) { put16(at, v & 0xFFFF), put16(at + 2, v >> 16); };
+    std::size_t link = 4;  // where the offset of the next IFD goes
+    for (const auto& [bits, m] : pages) {
+        std::vector<unsigned char> data;
+        for (int y = 0; y < m.rows; ++y)
+            for (int x = 0; x < m.cols; ++x) {
+                const unsigned v = m.at<std::uint16_t>(y, x);
+                if (bits == 8) data.push_back(uchar(v));
+                if (bits == 16) data.insert(data.end(), {uchar(v & 0xFF), uchar(v >> 8)});
+                if (bits == 12 && x % 2 == 0) {
+                    const unsigned w = m.at<std::uint16_t>(y, x + 1);
+                    data.insert(data.end(), {uchar(v >> 4), uchar(((v & 0xF) << 4) | (w >> 8)), uchar(w & 0xFF)});
+                }
+            }
+        const std::size_t ifd = b.size();
+        put32(link, unsigned(ifd));
+        const unsigned strip = unsigned(ifd + 2 + 12 * 9 + 4);
+        const unsigned entries[9][3] = {{256, 3, unsigned(m.cols)}, {257, 3, unsigned(m.rows)}, {258, 3, unsigned(bits)},
+                                        {259, 3, 1}, {262, 3, 1}, {273, 4, strip}, {277, 3, 1}, {278, 3, unsigned(m.rows)},
+                                        {279, 4, unsigned(data.size())}};
+        b.resize(strip);
+        put16(ifd, 9);
+        for (int e = 0; e < 9; ++e) {
+            const std::size_t at = ifd + 2 + 12 * std::size_t(e);
+            put16(at, entries[e][0]), put16(at + 2, entries[e][1]), put32(at + 4, 1), put32(at + 8, entries[e][2]);
+        }
+        link = ifd + 2 + 12 * 9;
+        b.insert(b.end(), data.begin(), data.end());
+        if (b.size() % 2) b.push_back(0);
+    }
+    return b;
+}
+
+// TIFF pages after the first, read by GDAL as stored: 12-bit samples (BitsPerSample 12) are
+// scaled by 255 / 4095, as OpenCV scales page 1, and a 16-bit page's MaxSampleValue counts
+// as it does on page 1.
+TEST(ImageFormats, TwelveBitTiffPagesAfterTheFirst) {
+    const auto dir = test::scratch_dir("image_formats_12bit_pages");
+    cv::Mat twelve(8, 16, CV_16UC1, cv::Scalar(0));
+    twelve(cv::Rect(8, 0, 8, 8)).setTo(4095);
+    twelve.col(4).setTo(2184);
+    const std::string path = (dir / "pages12.tif").string();
+    const auto bytes = grey_tiff({{12, twelve}, {12, twelve}, {8, cv::Mat(8, 16, CV_16UC1, cv::Scalar(100))}});
+    test::write_text(path, std::string(bytes.begin(), bytes.end()));
+    for (int page : {1, 2}) {
+        const auto m = osm::read_map_page(path, {page});
+        EXPECT_EQ(m.pages, 3);
+        EXPECT_EQ(m.image.at<cv::Vec3b>(2, 12), cv::Vec3b(255, 255, 255)) << page;
+        EXPECT_EQ(m.image.at<cv::Vec3b>(2, 4), cv::Vec3b(136, 136, 136)) << page;
+        EXPECT_EQ(m.image.at<cv::Vec3b>(2, 1), cv::Vec3b(0, 0, 0)) << page;
+    }
+    EXPECT_EQ(osm::read_map_page(path, {3}).image.at<cv::Vec3b>(2, 2), cv::Vec3b(100, 100, 100));
+    // 16-bit pages holding 0-4095: MaxSampleValue 4095 on page 2 only.
+    const std::string sixteen = (dir / "pages16.tif").string();
+    const auto plain = grey_tiff({{16, twelve}, {16, twelve}});
+    const auto marked = with_tiff_tag(plain, 281, 4095, 1);
+    test::write_text(sixteen, std::string(marked.begin(), marked.end()));
+    EXPECT_EQ(osm::read_map_page(sixteen, {1}).image.at<cv::Vec3b>(2, 12), cv::Vec3b(16, 16, 16));
+    EXPECT_EQ(osm::read_map_page(sixteen, {2}).image.at<cv::Vec3b>(2, 12), cv::Vec3b(255, 255, 255));
+}
+
 }  // namespace
 }  // namespace sam

@@ -455,7 +455,15 @@ int tiff_orientation(const std::vector<unsigned char>& bytes, int page) {
 
 void orient(cv::Mat& pixels, int orientation) { apply_orientation(pixels, orientation); }
 
-cv::Mat to_map_pixels(cv::Mat img, const std::string& name) {
+std::uint32_t tiff_stored_top(const std::vector<unsigned char>& bytes, int page) {
+    if (page < 1 || bytes.size() < 8) return 0;
+    const TiffTags tags = tiff_tags(bytes.data(), bytes.size(), page - 1);
+    if (tags.bits > 8 && tags.bits < 16) return (1u << tags.bits) - 1;  // GDAL gives them as stored
+    return tags.bits == 16 ? tags.max_sample : 0;
+}
+
+cv::Mat to_map_pixels(cv::Mat img, const std::string& name, std::uint32_t top) {
+    scale_significant_bits(img, top);
     if (img.depth() != CV_8U) {
         cv::Mat tmp;
         double scale = img.depth() == CV_16U ? 1.0 / 257.0 : 1.0;

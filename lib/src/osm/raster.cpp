@@ -110,7 +110,7 @@ std::string mpx(double pixels) {
 
 // The page's pixels, bounded by the pixel limit before they are read (a PDF page is rendered
 // only here, at the size its DPI gave).
-cv::Mat read_pixels(GDALDataset& ds, const std::string& name, const std::string& at) {
+cv::Mat read_pixels(GDALDataset& ds, const std::string& name, const std::string& at, std::uint32_t top = 0) {
     const int w = ds.GetRasterXSize(), h = ds.GetRasterYSize(), bands = ds.GetRasterCount();
     if (w <= 0 || h <= 0 || bands <= 0) throw FormatError(name, 0, at + "has no pixels");
     const double pixels = double(w) * double(h);
@@ -154,7 +154,7 @@ cv::Mat read_pixels(GDALDataset& ds, const std::string& name, const std::string&
         throw failed();
     if (use == 3) cv::cvtColor(img, img, cv::COLOR_RGB2BGR);
     if (use == 4) cv::cvtColor(img, img, cv::COLOR_RGBA2BGRA);
-    return io::to_map_pixels(img, name);
+    return io::to_map_pixels(img, name, sixteen ? top : 0);
 }
 
 // A TIFF page's georeferencing for its pixels as turned by its Orientation tag (GDAL's
@@ -258,7 +258,7 @@ MapPage read_map_page(const std::string& path, const PageOptions& options) {
         if (!page) throw FormatError(name, 0, at + "cannot open (" + gdal_error() + ")");
         ds = std::move(page);
     }
-    out.image = read_pixels(*ds, name, at);
+    out.image = read_pixels(*ds, name, at, kind == Kind::tiff ? io::tiff_stored_top(bytes, options.page) : 0);
     if (kind == Kind::tiff) {
         // GDAL leaves the page as stored: its Orientation tag is applied here, as OpenCV does
         // for page 1 (docs/tools.md, Conventions: map images).

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,8 +34,14 @@ cv::Mat read_image(const std::string& path);
 cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string& name);
 
 // Decoded pixels (8 or 16 bit; 1 grey, 2 grey+alpha, 3 BGR or 4 BGRA channels) as a map's 8-bit
-// BGR, as decode_image gives them; FormatError naming name for another channel count.
-cv::Mat to_map_pixels(cv::Mat pixels, const std::string& name);
+// BGR, as decode_image gives them; FormatError naming name for another channel count. top: the
+// largest value 16-bit samples can have when the file says they have fewer bits (0: none
+// said), as decode_image applies it (docs/tools.md, Conventions: map images).
+cv::Mat to_map_pixels(cv::Mat pixels, const std::string& name, std::uint32_t top = 0);
+
+// That top for a TIFF page read as stored (GDAL): 2^bits - 1 for BitsPerSample 9-15, a 16-bit
+// page's MaxSampleValue (or SMaxSampleValue), else 0.
+std::uint32_t tiff_stored_top(const std::vector<unsigned char>& bytes, int page);
 
 // The Orientation tag (274) of a TIFF's page (1 = the first IFD): 1 (upright) to 8, 1 where
 // there is none, it is out of range or the file is not a TIFF. OpenCV applies it to the first
