@@ -22,10 +22,14 @@ fail() { echo "install_test: FAIL: $*" >&2; exit 1; }
 need_file() { [ -f "$1" ] || fail "missing $1"; }
 
 # sam-read on the bundled example with the installed tree at $1 (bin/sam-read, its models in
-# $1/share/sam/models); stderr to $2. SAM_MODEL_DIR unset: the models must come from $1.
+# $1/share/sam/models); stderr to $2; more sam-read options after. SAM_MODEL_DIR unset: the models
+# must come from $1. By default a sketch reads through sketch_road.pt (kept: the example's road
+# read is one piece); --road-model none reads with sketch_node.pt and sketch_edge.pt.
 read_example() {
-  env -u SAM_MODEL_DIR "$1/bin/sam-read" -v --type sketch --threads 1 "$source/examples/cross/cross.png" \
-    --destinations "$source/examples/cross/destinations.txt" -o "$2.graphml" --overwrite 2>"$2"
+  local tree=$1 err=$2
+  shift 2
+  env -u SAM_MODEL_DIR "$tree/bin/sam-read" -v --type sketch --threads 1 "$source/examples/cross/cross.png" \
+    --destinations "$source/examples/cross/destinations.txt" -o "$err.graphml" --overwrite "$@" 2>"$err"
 }
 
 step=$1
@@ -68,7 +72,11 @@ tools)
   tmp=$(mktemp -d "${TMPDIR:-/tmp}/sam-install-test.XXXXXX")
   trap 'rm -rf "$tmp"' EXIT
   cp -a "$prefix/bin" "$prefix/share" "$tmp/"
-  read_example "$tmp" "$tmp/read.err" || { cat "$tmp/read.err" >&2; fail "installed sam-read failed"; }
+  read_example "$tmp" "$tmp/road.err" || { cat "$tmp/road.err" >&2; fail "installed sam-read failed"; }
+  grep -qF "bundled road model $tmp/share/sam/models/sketch_road.pt" "$tmp/road.err" \
+    || { cat "$tmp/road.err" >&2; fail "sam-read did not log the installed road model"; }
+  grep -q "<node " "$tmp/road.err.graphml" || fail "sam-read wrote no nodes"
+  read_example "$tmp" "$tmp/read.err" --road-model none || { cat "$tmp/read.err" >&2; fail "installed sam-read failed"; }
   grep -qF "bundled node model $tmp/share/sam/models/sketch_node.pt" "$tmp/read.err" \
     || { cat "$tmp/read.err" >&2; fail "sam-read did not log the installed node model"; }
   grep -qF "bundled edge model $tmp/share/sam/models/sketch_edge.pt" "$tmp/read.err" \
@@ -86,7 +94,7 @@ tools)
   rc=0
   read_example "$tmp" "$tmp/none.err" || rc=$?
   [ $rc -eq 1 ] || { cat "$tmp/none.err" >&2; fail "sam-read without models: exit $rc, not 1"; }
-  grep -qF "no bundled model sketch_node.pt (looked in $tmp/share/sam/models; \$SAM_MODEL_DIR is not set); give --node-model" \
+  grep -qF "no bundled model sketch_road.pt (looked in $tmp/share/sam/models; \$SAM_MODEL_DIR is not set); give --road-model" \
     "$tmp/none.err" || { cat "$tmp/none.err" >&2; fail "sam-read without models: not the expected message"; }
   # $SAM_MODEL_DIR first.
   SAM_MODEL_DIR="$tmp/models" "$tmp/bin/sam-read" -v --type sketch --stage nodes --threads 1 "$source/examples/cross/cross.png" \
@@ -104,7 +112,7 @@ deb)
   need_file "$deb"
   echo "cpack: $((SECONDS - start)) s, $(du -h "$deb" | cut -f1) $deb" >&2
   dpkg-deb -c "$deb" | awk '{print $NF}' >"$work/contents"
-  for f in ./usr/bin/sam-read ./usr/bin/sam-nav ./usr/bin/sam-annotate ./usr/share/sam/models/sketch_node.pt \
+  for f in ./usr/bin/sam-read ./usr/bin/sam-nav ./usr/bin/sam-annotate ./usr/share/sam/models/sketch_node.pt ./usr/share/sam/models/sketch_road.pt \
            ./usr/share/sam/models/gln_sls_aug.gln ./usr/include/sam/io/graphml.hpp ./usr/lib/libsam_io.a \
            ./usr/lib/cmake/Sam/SamConfig.cmake ./usr/lib/cmake/Sam/SamTorchTargets.cmake ./usr/lib/pkgconfig/sam.pc; do
     grep -qxF "$f" "$work/contents" || fail "$deb lacks $f"
@@ -134,7 +142,7 @@ deb)
   # Unpacked into a scratch root, the packaged sam-read reads with the packaged models.
   dpkg-deb -x "$deb" "$work/root"
   read_example "$work/root/usr" "$work/read.err" || { cat "$work/read.err" >&2; fail "the packaged sam-read failed"; }
-  grep -qF "bundled node model $work/root/usr/share/sam/models/sketch_node.pt" "$work/read.err" \
+  grep -qF "bundled road model $work/root/usr/share/sam/models/sketch_road.pt" "$work/read.err" \
     || { cat "$work/read.err" >&2; fail "the packaged sam-read did not log its packaged model"; }
   ;;
 *)

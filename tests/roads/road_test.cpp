@@ -10,8 +10,11 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "sam/graph/ops.hpp"
 #include "sam/graph/validate.hpp"
 #include "sam/io/graphml.hpp"
 #include "sam/io/map_list.hpp"
@@ -291,3 +294,54 @@ TEST(RoadModel, TrainedOnGeneratedMaps) {
     cli(m);
 }
 
+
+// sam-read --type sketch reads through the bundled sketch_road.pt and keeps that read when it is
+// one connected piece; a map whose corridors a wall cuts reads in pieces, and the node and edge
+// networks read it instead (the provenance says which, and why). A road model the user names
+// is kept as it reads.
+TEST(RoadRead, SketchRoadReadKeptWhenOnePieceElseTheNetworks) {
+    const fs::path d = temp_dir("sketch_fallback");
+    auto g = synth::generate_map(synth::MapType::sketch, 200000);
+    cv::Mat cut = g.rendering.image.clone();
+    if (cut.channels() == 1) cv::cvtColor(cut, cut, cv::COLOR_GRAY2BGR);
+    cv::rectangle(cut, cv::Point(cut.cols / 2 - 6, 0), cv::Point(cut.cols / 2 + 6, cut.rows - 1), cv::Scalar::all(0), cv::FILLED);
+    cv::imwrite((d / "map.png").string(), g.rendering.image);
+    cv::imwrite((d / "cut.png").string(), cut);
+    io::write_graphml(g.rendering.gt.sam, (d / "gt.graphml").string());
+    const std::string read = std::string(sam::test::tools_dir) + "/sam-read/sam-read --type sketch --destinations '" +
+                             (d / "gt.graphml").string() + "' ";
+    auto params = [&](const std::string& name) {
+        return nlohmann::json::parse(io::read_graphml((d / name).string()).props().provenance.parameters);
+    };
+    std::string err;
+    ASSERT_EQ(run(read + "-v '" + (d / "map.png").string() + "' -o '" + (d / "kept.graphml").string() + "'", &err), 0) << err;
+    EXPECT_NE(err.find("sketch_road.pt"), std::string::npos) << err;
+    EXPECT_EQ(params("kept.graphml")["road_model"]["file"], "sketch_road.pt");
+    EXPECT_FALSE(params("kept.graphml").contains("road_read"));
+    EXPECT_EQ(sam::pieces(io::read_graphml((d / "kept.graphml").string())).count, 1u);
+
+    ASSERT_EQ(run(read + "-v '" + (d / "cut.png").string() + "' -o '" + (d / "fallback.graphml").string() + "'", &err), 0) << err;
+    EXPECT_NE(err.find("read with the node and edge networks instead"), std::string::npos) << err;
+    EXPECT_EQ(err.find("warning:"), std::string::npos) << "the rejected road read's warnings are not the read's: " << err;
+    const auto fallback = params("fallback.graphml");
+    EXPECT_FALSE(fallback.contains("road_model"));
+    ASSERT_TRUE(fallback.contains("road_read")) << fallback.dump();
+    EXPECT_EQ(fallback["road_read"]["kept"], false);
+    EXPECT_NE(fallback["road_read"]["why"].get<std::string>().find("pieces"), std::string::npos);
+    const Sam networks = io::read_graphml((d / "fallback.graphml").string());
+    EXPECT_GT(networks.num_edges(), 0u);  // (a destination the wall cuts off stays without an edge)
+    EXPECT_EQ(networks.props().provenance.model, "sketch_node.pt");
+    // The same as --road-model none, but for the provenance's road_read.
+    ASSERT_EQ(run(read + "--road-model none '" + (d / "cut.png").string() + "' -o '" + (d / "none.graphml").string() + "'", &err), 0)
+        << err;
+    EXPECT_FALSE(params("none.graphml").contains("road_read"));
+    EXPECT_EQ(io::read_graphml((d / "none.graphml").string()).num_edges(), networks.num_edges());
+
+    const std::string named = (fs::path(sam::test::source_dir) / "models" / "sketch_road.pt").string();
+    ASSERT_EQ(run(read + "--road-model '" + named + "' '" + (d / "cut.png").string() + "' -o '" + (d / "named.graphml").string() + "'",
+                  &err),
+              0)
+        << err;
+    EXPECT_EQ(params("named.graphml")["road_model"]["file"], "sketch_road.pt");
+    EXPECT_GT(sam::pieces(io::read_graphml((d / "named.graphml").string())).count, 1u);
+}

@@ -59,6 +59,10 @@ struct ReadOptions {
     std::string road_model;     // phi_road: the whole read through a road mask (satellite)
     double road_threshold = -1;  // < 0 = the road model's
     std::string road_mask;      // also write the road mask read (.png)
+    // The bundled sketch road model's read is kept only when it is one connected piece; otherwise
+    // the node and edge networks read the map (eval/README.md: a real sketch's hatching and broken
+    // strokes break the mask into pieces, where the networks read it far better).
+    bool road_fallback = false;
     bool overwrite = false;
     bool per_patch = false;
     int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
@@ -178,8 +182,10 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
 
 // The whole read through phi_road: road probability -> mask -> the reference's SAM rules
 // (sam::osm::sam_from_mask), spanning the user's destinations when given.
+// warnings: where the destinations the read leaves out are told (nullptr: logged now; else kept
+// for a read that the networks' read may yet replace).
 sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& mask_png,
-                       sam::read::ModelCache& models) {
+                       sam::read::ModelCache& models, std::vector<std::string>* warnings = nullptr) {
     using namespace sam;
     roads::RoadModel* model = &models.road(o.road_model);
     cli::log(1, "road model " + o.road_model);
@@ -202,12 +208,17 @@ sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::jso
                     std::to_string(r.stats.destinations_by_spur) + " by a spur through the free space, " +
                     std::to_string(r.stats.destinations_unsnapped) + " too far from a road, " +
                     std::to_string(r.stats.destinations_isolated) + " alone on a piece of road");
+    std::vector<std::string> told;
     if (r.stats.destinations_unsnapped > 0)
-        cli::log(0, "warning: " + std::to_string(r.stats.destinations_unsnapped) +
-                        " destinations lie far from every road read and are left out");
+        told.push_back("warning: " + std::to_string(r.stats.destinations_unsnapped) +
+                       " destinations lie far from every road read and are left out");
     if (r.stats.destinations_isolated > 0)
-        cli::log(0, "warning: " + std::to_string(r.stats.destinations_isolated) +
-                        " destinations lie alone on a piece of road that no free space joins to the rest and are left out");
+        told.push_back("warning: " + std::to_string(r.stats.destinations_isolated) +
+                       " destinations lie alone on a piece of road that no free space joins to the rest and are left out");
+    if (warnings)
+        warnings->insert(warnings->end(), told.begin(), told.end());
+    else
+        for (const auto& w : told) cli::log(0, w);
     params["road_model"] = {{"file", std::filesystem::path(o.road_model).filename().string()},
                             {"seed", model->card.contains("training") ? model->card["training"].value("seed", 0) : 0}};
     params["road_threshold"] = o.road_threshold >= 0 ? o.road_threshold : model->params.threshold;
@@ -232,19 +243,22 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     using namespace sam;
     ReadOptions o = given;
     if (o.stage != "nodes" && o.stage != "edges") throw UsageError("--stage must be nodes or edges");
-    // Satellite maps and floor-plans: the whole read goes through the bundled road model (road
-    // mask -> the reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on TuasSouth3
-    // against .23 through the node and edge networks, .85 on floorplan-synth against .47),
-    // unless a node-stage option asks for the networks.
+    // Satellite maps, floor-plans and sketches: the whole read goes through the bundled road
+    // model (road mask -> the reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on
+    // TuasSouth3 against .23 through the node and edge networks, .85 on floorplan-synth against
+    // .47, .87 on sketch-synth against .76), unless a node-stage option asks for the networks.
+    // A sketch's road read is kept only when it is one piece (road_fallback).
     if (o.road_model == "none") {
         o.road_model.clear();
-    } else if (o.road_model.empty() && (o.type == "satellite" || o.type == "floorplan") && o.stage == "edges" &&
-               o.edges.nodes_from.empty() && o.node_model.empty() && o.scores.empty() && o.edges.model.empty()) {
+    } else if (o.road_model.empty() && (o.type == "satellite" || o.type == "floorplan" || o.type == "sketch") &&
+               o.stage == "edges" && o.edges.nodes_from.empty() && o.node_model.empty() && o.scores.empty() &&
+               o.edges.model.empty()) {
         try {
             o.road_model = read::default_model(o.type, "road");
         } catch (const IoError& e) {
             throw IoError(std::string(e.what()) + " (or --road-model none: the node and edge networks)");
         }
+        o.road_fallback = o.type == "sketch";
     }
     // No silent default: the map type picks the bundled models and the post-processing, so it
     // comes from --type or from a file the user gave (the --model card, the --nodes-from graph).
@@ -329,7 +343,33 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     Sam sam;
     std::string map_type = o.type;
     std::string mask_png;
-    if (!o.road_model.empty()) {
+    std::string road_rejected;  // why a sketch's road read gave way to the networks (road_fallback)
+    if (!o.road_model.empty() && o.road_fallback) {
+        std::vector<std::string> warnings;
+        try {
+            sam = run_road_read(image, o, params, mask_png, models, &warnings);
+            const auto p = pieces(sam);
+            if (p.count != 1)
+                road_rejected = "the road read is " + std::to_string(p.count) + " pieces (the largest " +
+                                std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes)";
+        } catch (const IoError&) {
+            throw;  // a file that cannot be read (the map's destinations, the model) fails either way
+        } catch (const Error& e) {
+            road_rejected = e.what();  // no road in the mask
+        }
+        if (road_rejected.empty()) {
+            for (const auto& w : warnings) cli::log(0, w);
+        } else {
+            cli::log(1, road_rejected + ": read with the node and edge networks instead");
+            if (params.is_object())
+                for (const char* key : {"road_model", "road_threshold", "road_width_px", "free_threshold"}) params.erase(key);
+            params["road_read"] = {{"model", std::filesystem::path(o.road_model).filename().string()},
+                                   {"kept", false},
+                                   {"why", road_rejected}};
+            o.road_model.clear();
+            sam = run_nodes_stage(image, o, params, scores_png, models);
+        }
+    } else if (!o.road_model.empty()) {
         sam = run_road_read(image, o, params, mask_png, models);
         if (map_type.empty()) map_type = "satellite";
     } else if (!o.edges.nodes_from.empty()) {
@@ -716,7 +756,8 @@ int main(int argc, char** argv) {
     app.add_option("--road-model", o.road_model,
                    "Read the whole map through this road model (sam-train-export road): road mask -> "
                    "the reference's SAM rules, spanning --destinations; replaces the node and edge networks "
-                   "(default with --type satellite or floorplan: the bundled satellite_road.pt or floorplan_road.pt; "
+                   "(default with --type satellite, floorplan or sketch: the bundled satellite_road.pt, floorplan_road.pt "
+                   "or sketch_road.pt, a sketch's read kept only when it is one connected piece, else the networks read it; "
                    "'none': the networks)");
     app.add_option("--road-threshold", o.road_threshold, "Road probability threshold (default: the road model's)")
         ->check(finite_range(0, 1));
