@@ -158,6 +158,22 @@ void file_round_trip(roads::RoadModel& m) {
     EXPECT_TRUE(back.card.contains("training"));
 }
 
+// A map above RoadTiling::whole_max_pixels is scored in tiles with a margin of context: the same
+// probability as one pass, to float rounding; without the margin the tile edges show.
+void tiled_like_whole(roads::RoadModel& m) {
+    SCOPED_TRACE("tiled probability");
+    const cv::Mat img = generated(100000).image;
+    const cv::Mat whole = roads::road_probability(img, m);
+    const cv::Mat tiled = roads::road_probability(img, m, roads::RoadTiling{0, 64, 64});
+    ASSERT_EQ(tiled.size(), whole.size());
+    const double diff = cv::norm(whole, tiled, cv::NORM_INF);
+    std::cerr << "tiles of 64 px with 64 px of context: largest difference " << diff << "\n";
+    EXPECT_LT(diff, 1e-3);
+    const double bare = cv::norm(whole, roads::road_probability(img, m, roads::RoadTiling{0, 64, 0}), cv::NORM_INF);
+    std::cerr << "... without context: " << bare << "\n";
+    EXPECT_GT(bare, 10 * std::max(diff, 1e-4));
+}
+
 TEST(RoadRead, FreeSpaceRisesAboveAPlateauOfMidGrey) {
     // An occupancy grid: 60% unknown at 205, 35% free at 254, walls at 0.
     cv::Mat grid(100, 100, CV_8UC1, cv::Scalar(205));
@@ -290,6 +306,7 @@ TEST(RoadModel, TrainedOnGeneratedMaps) {
         EXPECT_GT(v.f1, v0.f1 + 0.2);
     }
     file_round_trip(m);
+    tiled_like_whole(m);
     whole_read(m);
     cli(m);
 }

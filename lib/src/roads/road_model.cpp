@@ -139,7 +139,7 @@ torch::Tensor road_input(const cv::Mat& bgr, int multiple) {
     return nn::image_to_tensor(padded) - 0.5;
 }
 
-cv::Mat road_probability(const cv::Mat& image, RoadModel& model) {
+cv::Mat road_probability(const cv::Mat& image, RoadModel& model, const RoadTiling& tiling) {
     if (image.empty()) throw std::invalid_argument("road_probability: empty image");
     cv::Mat bgr;
     if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
@@ -152,12 +152,32 @@ cv::Mat road_probability(const cv::Mat& image, RoadModel& model) {
         cv::resize(bgr, scaled, size, 0, 0, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
     cv::Mat prob(scaled.rows, scaled.cols, CV_32F);
+    const int multiple = model.net->options().multiple();
+    // The probability of `part` of the map, scored with `context` around it (context holds part).
+    auto score = [&](const cv::Rect& context, const cv::Rect& part) {
+        const cv::Mat in = scaled(context);
+        auto logits = model.net->forward(road_input(in, multiple));
+        auto p = torch::sigmoid(logits)[0][0].slice(0, 0, in.rows).slice(1, 0, in.cols).contiguous();
+        const cv::Mat whole(in.rows, in.cols, CV_32F, p.data_ptr<float>());
+        whole(part - context.tl()).copyTo(prob(part));
+    };
     nn::parallel_tasks(1, [&](std::size_t) {
         torch::NoGradGuard no_grad;
         model.net->eval();
-        auto logits = model.net->forward(road_input(scaled, model.net->options().multiple()));
-        auto p = torch::sigmoid(logits)[0][0].slice(0, 0, scaled.rows).slice(1, 0, scaled.cols).contiguous();
-        std::memcpy(prob.ptr<float>(), p.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(scaled.rows) * scaled.cols);
+        const cv::Rect all(0, 0, scaled.cols, scaled.rows);
+        if (static_cast<double>(scaled.total()) <= tiling.whole_max_pixels) {
+            score(all, all);
+            return;
+        }
+        // Tile corners and margins on the pooling grid (multiples of the model's multiple).
+        const int tile = std::max(multiple, tiling.tile_px / multiple * multiple);
+        const int margin = (std::max(0, tiling.margin_px) + multiple - 1) / multiple * multiple;
+        for (int y = 0; y < scaled.rows; y += tile)
+            for (int x = 0; x < scaled.cols; x += tile) {
+                const cv::Rect part = cv::Rect(x, y, tile, tile) & all;
+                const cv::Rect context = cv::Rect(x - margin, y - margin, tile + 2 * margin, tile + 2 * margin) & all;
+                score(context, part);
+            }
     });
     if (s == 1.0) return prob;
     cv::Mat out;

@@ -74,9 +74,20 @@ struct RoadModel {
 // up to the model's multiple; rgb in [-0.5, 0.5].
 torch::Tensor road_input(const cv::Mat& bgr, int multiple);
 
+// How road_probability bounds its memory: the U-Net's feature maps at full resolution take about
+// 1 KB a pixel (a 4000 x 1862 map 7.6 GB in one pass), so a map of more than whole_max_pixels
+// (at the model's input scale) is scored in tiles of tile_px squared, each with margin_px of
+// the map around it as context (a multiple of the model's 8 so that pooling lines up; more than
+// the network's reach, so a tiled map scores as a whole one does, to float rounding).
+struct RoadTiling {
+    double whole_max_pixels = 2048.0 * 2048.0;
+    int tile_px = 1024;
+    int margin_px = 128;
+};
+
 // Road probability (CV_32F, 0..1) at the image's own size: resized by the model's input
-// scale, scored in one pass, resized back.
-cv::Mat road_probability(const cv::Mat& image, RoadModel& model);
+// scale, scored in one pass (or in tiles, above), resized back.
+cv::Mat road_probability(const cv::Mat& image, RoadModel& model, const RoadTiling& tiling = {});
 
 struct RoadReadOptions {
     double threshold = -1;                 // < 0 = the model's
