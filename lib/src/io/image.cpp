@@ -360,8 +360,10 @@ void scale_significant_bits(cv::Mat& img, std::uint32_t top) {
     cv::merge(planes, img);
 }
 
+}  // namespace
+
 // The pixels as a viewer shows them: EXIF orientation 2-8 applied (OpenCV's own ExifTransform).
-void apply_orientation(cv::Mat& img, int orientation) {
+void orient(cv::Mat& img, int orientation) {
     cv::Mat t;
     switch (orientation) {
         case 2: cv::flip(img, t, 1); break;
@@ -376,7 +378,6 @@ void apply_orientation(cv::Mat& img, int orientation) {
     img = t;
 }
 
-}  // namespace
 
 std::size_t max_image_pixels() {
     if (const char* env = std::getenv("SAM_MAX_MEGAPIXELS")) {
@@ -435,25 +436,24 @@ cv::Mat decode_image(const std::vector<unsigned char>& bytes, const std::string&
         throw over_limit(std::to_string(img.cols) + " x " + std::to_string(img.rows) + " pixels");
     // OpenCV 4.6's TIFF decoder applies the Orientation tag itself, IMREAD_UNCHANGED or not
     // (tests/io/image_formats_test.cpp, TiffOrientation...); its JPEG and PNG decoders do not.
-    if (f == Format::jpeg) apply_orientation(img, jpeg_orientation(bytes));
+    std::uint32_t top = 0;  // to_map_pixels: fewer significant bits than 16
+    if (f == Format::jpeg) orient(img, jpeg_orientation(bytes));
     if (f == Format::png) {
         const PngInfo png = png_info(bytes);
-        apply_orientation(img, png.orientation);
-        if (png.significant_bits > 0) scale_significant_bits(img, (1u << png.significant_bits) - 1);
+        orient(img, png.orientation);
+        if (png.significant_bits > 0) top = (1u << png.significant_bits) - 1;
     }
     if (f == Format::tiff) {
         // Only a 16-bit TIFF's: OpenCV scales 12-bit (BitsPerSample 12) samples to 16 bits itself.
         const TiffTags tags = tiff_tags(bytes.data(), bytes.size());
-        if (tags.bits == 16) scale_significant_bits(img, tags.max_sample);
+        if (tags.bits == 16) top = tags.max_sample;
     }
-    return to_map_pixels(img, name);
+    return to_map_pixels(img, name, top);
 }
 
 int tiff_orientation(const std::vector<unsigned char>& bytes, int page) {
     return page >= 1 && bytes.size() >= 8 ? tiff_tags(bytes.data(), bytes.size(), page - 1).orientation : 1;
 }
-
-void orient(cv::Mat& pixels, int orientation) { apply_orientation(pixels, orientation); }
 
 std::uint32_t tiff_stored_top(const std::vector<unsigned char>& bytes, int page) {
     if (page < 1 || bytes.size() < 8) return 0;
