@@ -117,8 +117,12 @@ wait
 if [ -d "${AERIAL:-../shared/data/aerial-roads}/cil2016" ]; then
     sh eval/aerial_data.sh "$WORK/aerial" 2> "$OUT/aerial_data.log"
     "$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --data "$REF/satmap" --exclude TuasSouth3 \
-        --data "$WORK/aerial/train.csv" --val "$WORK/aerial/val.csv" -o "$OUT/satellite_road.pt" --overwrite \
+        --data "$WORK/aerial/train.csv" --val "$WORK/aerial/val.csv" -o "$OUT/satellite_road.raw.pt" --overwrite \
         2> "$OUT/satellite_road.pt.log"
+    # Gap bridging (bridge_k 6 where the probability is above 0.05, chosen the same way) comes with the card.
+    "$BUILD/tools/sam-model/sam-model" recard "$OUT/satellite_road.raw.pt" --patch models/cards/satellite_road.json \
+        -o "$OUT/satellite_road.pt" --overwrite
+    rm -f "$OUT/satellite_road.raw.pt"
 else
     echo "train_default_models: no aerial road data: satellite_road.pt not trained" >&2
 fi
@@ -134,7 +138,8 @@ fi
 # and keeps the read when it is one connected piece, else the networks read it): the floor-plan
 # recipe on the sketch node model's training maps (5 reference sketches + 80 generated); node_k
 # 1.1 chosen by whole-read (C) F1 on sketch-val (.817 / .825 / .835 / .830 / .830 / .807 at
-# 0.875 / 1.0 / 1.1 / 1.2 / 1.3 / 1.45) and set with the card, models/cards/sketch_road.json.
+# 0.875 / 1.0 / 1.1 / 1.2 / 1.3 / 1.45) and set with the card, models/cards/sketch_road.json, as is
+# gap bridging through the free space (bridge_k 3: eval/README.md, session 14).
 "$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --centre-lines --free-space-width \
     --data "$REF/hand_drawn" --exclude COM2_L3 ICUBE_L3 --data "$WORK/sketch-train80" --val "$WORK/sketch-val" \
     -o "$OUT/sketch_road.raw.pt" --overwrite 2> "$OUT/sketch_road.pt.log"

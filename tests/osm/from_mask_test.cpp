@@ -257,6 +257,56 @@ TEST(FromMask, DestinationAloneOnAFragmentWithoutFreeSpaceIsCountedAsLeftOut) {
               o.destinations.size());
 }
 
+// A west-east road of 10 px broken by a 24 px gap (x 190-213, as a tree-lined road's mask
+// breaks), with a dead-end spur north at x 80 that points at nothing. Bridged within 4 road
+// widths, the two stubs become one road from exit to exit; not bridged, or where the gap is
+// blocked (a wall across it in the free space), they stay two pieces.
+cv::Mat broken_road_mask() {
+    cv::Mat m(200, 400, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(m, cv::Rect(0, 95, 190, 10), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(m, cv::Rect(214, 95, 186, 10), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(m, cv::Rect(75, 30, 10, 65), cv::Scalar(255), cv::FILLED);
+    return m;
+}
+
+TEST(FromMask, GapsInARoadAreBridgedWhenNothingBlocksThem) {
+    osm::FromMaskOptions o;
+    o.road_width_px = 10;
+    osm::FromMaskStats st;
+    const Sam broken = osm::sam_from_mask(broken_road_mask(), o, &st);
+    EXPECT_EQ(st.bridged_gaps, 0u) << "off by default";
+    EXPECT_EQ(pieces(broken).count, 2u);
+
+    o.bridge_gap_k = 4;
+    const Sam joined = osm::sam_from_mask(broken_road_mask(), o, &st);
+    EXPECT_TRUE(validate(joined).valid()) << validate(joined).to_text();
+    EXPECT_EQ(st.bridged_gaps, 2u) << "each stub's end reaches the other";
+    EXPECT_EQ(pieces(joined).count, 1u);
+    EXPECT_EQ(count_kind(joined, NodeKind::destination), 3u) << "two exits and the spur's dead end";
+    for (auto v : joined.nodes()) {
+        const auto& n = joined.node(v);
+        if (n.kind == NodeKind::destination && n.y > 50) {
+            EXPECT_TRUE(n.x < 10 || n.x > 390) << "no dead end is left at the gap: " << n.x << ", " << n.y;
+        }
+    }
+
+    o.bridge_gap_k = 2;  // 20 px: the gap is longer
+    (void)osm::sam_from_mask(broken_road_mask(), o, &st);
+    EXPECT_EQ(st.bridged_gaps, 0u);
+
+    // A wall across the gap (not free space) blocks the join; free space elsewhere.
+    o.bridge_gap_k = 4;
+    o.free_space = cv::Mat(200, 400, CV_8UC1, cv::Scalar(255));
+    cv::line(o.free_space, {201, 60}, {201, 140}, cv::Scalar(0), 3);
+    (void)osm::sam_from_mask(broken_road_mask(), o, &st);
+    EXPECT_EQ(st.bridged_gaps, 0u);
+    o.bridge_through = cv::Mat(200, 400, CV_8UC1, cv::Scalar(255));  // given, it is what counts
+    (void)osm::sam_from_mask(broken_road_mask(), o, &st);
+    EXPECT_EQ(st.bridged_gaps, 2u);
+    o.bridge_gap_k = -1;
+    EXPECT_THROW(osm::sam_from_mask(broken_road_mask(), o), std::invalid_argument);
+}
+
 TEST(FromMask, CornerGetsTwoNodesAndNoiseIsCleaned) {
     cv::Mat m(300, 300, CV_8UC1, cv::Scalar(0));
     cv::rectangle(m, cv::Rect(0, 93, 207, 14), cv::Scalar(255), cv::FILLED);  // from the west to (200, 100)

@@ -630,6 +630,91 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
     drop_dead(net, dead);
 }
 
+// FromMaskOptions::bridge_gap_k: the joins across gaps in the cleaned mask `bin`, drawn into
+// it. Returns how many were drawn.
+std::size_t bridge_gaps(cv::Mat& bin, double width, const FromMaskOptions& opt) {
+    const double reach = opt.bridge_gap_k * width;
+    if (reach <= 0) return 0;
+    cv::Mat skel, dist;
+    skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);
+    std::vector<cv::Point> px;
+    std::vector<int> pdeg;
+    std::vector<Branch> branches;
+    trace_skeleton(skel, px, pdeg, branches);
+    std::vector<cv::Point> sk;
+    if (cv::countNonZero(skel) > 0) cv::findNonZero(skel, sk);
+    const cv::Mat& through = opt.bridge_through.empty() ? opt.free_space : opt.bridge_through;
+    if (!through.empty() && (through.size() != bin.size() || through.type() != CV_8UC1))
+        throw std::invalid_argument("sam_from_mask: the bridge mask must be an 8-bit single-channel image of the mask's size");
+    const double cos_max = std::cos(opt.bridge_angle_deg * CV_PI / 180.0);
+    const int W = bin.cols, H = bin.rows;
+    // Skeleton pixels reached from the current end (stamp = end index + 1), by a walk along
+    // the skeleton of at most 3 x reach steps.
+    std::vector<int> stamp(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
+    auto idx = [&](const cv::Point& p) { return static_cast<std::size_t>(p.y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(p.x); };
+    std::vector<std::pair<cv::Point, cv::Point>> joins;
+    int end_no = 0;
+    for (const auto& br : branches)
+        for (int side = 0; side < 2; ++side) {
+            const int node = side == 0 ? br.a : br.b;
+            if (pdeg[static_cast<std::size_t>(node)] != 1 || br.length < width) continue;
+            const cv::Point e = px[static_cast<std::size_t>(node)];
+            if (e.x < width || e.y < width || e.x > W - 1 - width || e.y > H - 1 - width) continue;  // an exit
+            // Heading: from the branch point about two road widths in, out to the end.
+            cv::Point back = e;
+            double s = 0;
+            for (std::size_t i = 1; i < br.path.size(); ++i) {
+                const cv::Point& p = br.path[side == 0 ? i : br.path.size() - 1 - i];
+                const cv::Point& q = br.path[side == 0 ? i - 1 : br.path.size() - i];
+                s += std::hypot(p.x - q.x, p.y - q.y);
+                back = p;
+                if (s >= 2.0 * width) break;
+            }
+            cv::Point2d d(e.x - back.x, e.y - back.y);
+            const double dl = std::hypot(d.x, d.y);
+            if (dl < 1.0) continue;
+            d *= 1.0 / dl;
+            ++end_no;
+            std::vector<cv::Point> frontier{e}, next;
+            stamp[idx(e)] = end_no;
+            const int steps = static_cast<int>(std::ceil(3.0 * reach));
+            for (int k = 0; k < steps && !frontier.empty(); ++k) {
+                next.clear();
+                for (const auto& p : frontier)
+                    for (int j = 0; j < 8; ++j) {
+                        const cv::Point c(p.x + kDx[j], p.y + kDy[j]);
+                        if (c.x < 0 || c.y < 0 || c.x >= W || c.y >= H || !skel.at<uchar>(c.y, c.x) || stamp[idx(c)] == end_no) continue;
+                        stamp[idx(c)] = end_no;
+                        next.push_back(c);
+                    }
+                frontier.swap(next);
+            }
+            double best = reach;
+            cv::Point hit(-1, -1);
+            for (const auto& q : sk) {
+                const double vx = q.x - e.x, vy = q.y - e.y, r = std::hypot(vx, vy);
+                if (r >= best || r < 1.0 || (vx * d.x + vy * d.y) < cos_max * r || stamp[idx(q)] == end_no) continue;
+                best = r;
+                hit = q;
+            }
+            if (hit.x < 0) continue;
+            if (!through.empty()) {
+                int off = 0, blocked = 0;
+                for (cv::LineIterator it(bin, e, hit, 8); it.pos() != hit; ++it) {
+                    const cv::Point p = it.pos();
+                    if (bin.at<uchar>(p.y, p.x)) continue;
+                    ++off;
+                    if (!through.at<uchar>(p.y, p.x)) ++blocked;
+                }
+                if (10 * blocked > off) continue;
+            }
+            joins.emplace_back(e, hit);
+        }
+    const int thick = std::max(1, static_cast<int>(std::lround(width)));
+    for (const auto& [a, b] : joins) cv::line(bin, a, b, cv::Scalar(255), thick, cv::LINE_8);
+    return joins.size();
+}
+
 }  // namespace
 
 bool FromMaskOptions::is_valid(std::string* error) const {
@@ -653,6 +738,8 @@ bool FromMaskOptions::is_valid(std::string* error) const {
         return fail("crossroad merge factors out of range");
     if (!std::isfinite(destination_snap_px)) return fail("destination snap distance must be finite");
     if (!std::isfinite(destination_spur_px)) return fail("destination spur length must be finite");
+    if (!(bridge_gap_k >= 0) || bridge_gap_k > 100 || !(bridge_angle_deg > 0) || bridge_angle_deg >= 90)
+        return fail("gap bridging: k must be 0..100 and the angle in (0, 90) degrees");
     for (const auto& d : destinations)
         if (!std::isfinite(d.x) || !std::isfinite(d.y)) return fail("destination positions must be finite");
     return true;
@@ -766,7 +853,8 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
     st.road_width_px = width;
 
     // 2. Clean, skeletonise.
-    const cv::Mat bin = clean_road_mask(mask, opt, width, &st);
+    cv::Mat bin = clean_road_mask(mask, opt, width, &st);
+    st.bridged_gaps = bridge_gaps(bin, width, opt);
     st.road_pixels = static_cast<std::size_t>(cv::countNonZero(bin));
     cv::Mat skel, dist;
     skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);

@@ -87,6 +87,11 @@ nlohmann::json RoadModelParams::to_json() const {
         j["free_threshold"] = free_threshold;
     }
     if (node_k > 0) j["node_k"] = node_k;
+    if (bridge_k > 0) {
+        j["bridge_k"] = bridge_k;
+        j["bridge_threshold"] = bridge_threshold;
+        j["bridge_free_space"] = bridge_free_space;
+    }
     return j;
 }
 
@@ -101,6 +106,11 @@ RoadModelParams RoadModelParams::from_json(const nlohmann::json& j) {
     p.free_space_width = j.value("free_space_width", p.free_space_width);
     p.free_threshold = j.value("free_threshold", p.free_threshold);
     p.node_k = j.value("node_k", p.node_k);
+    p.bridge_k = j.value("bridge_k", p.bridge_k);
+    p.bridge_threshold = j.value("bridge_threshold", p.bridge_threshold);
+    p.bridge_free_space = j.value("bridge_free_space", p.bridge_free_space);
+    if (!(p.bridge_k >= 0) || p.bridge_k > 100 || !std::isfinite(p.bridge_threshold) || p.bridge_threshold >= 1)
+        throw std::invalid_argument("road model gap-bridging parameters out of range");
     if (p.free_threshold < 0 || p.free_threshold > 254 || !(p.node_k >= 0) || p.node_k > 10)
         throw std::invalid_argument("road model parameters out of range");
     if (!(p.input_scale > 0) || p.input_scale > 8 || !(p.threshold >= 0 && p.threshold <= 1) || !(p.road_width_px >= 0) ||
@@ -231,6 +241,13 @@ RoadReadResult read_with_roads(const cv::Mat& image, RoadModel& model, const Roa
         else cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
         r.free_threshold = free_space_threshold(grey, model.params.free_threshold, &r.grey_plateau);
         fo.free_space = grey > r.free_threshold;
+    }
+    if (model.params.bridge_k > 0 && fo.bridge_gap_k <= 0) {
+        fo.bridge_gap_k = model.params.bridge_k;
+        cv::Mat through = cv::Mat::zeros(prob.size(), CV_8UC1);
+        if (model.params.bridge_threshold >= 0) through = prob > model.params.bridge_threshold;
+        if (model.params.bridge_free_space && !fo.free_space.empty()) through |= fo.free_space;
+        fo.bridge_through = through;
     }
     r.sam = osm::sam_from_mask(bin, fo, &r.stats);
     return r;

@@ -78,6 +78,16 @@ struct FromMaskOptions {
     // many pixels (a room's destination through its door to the corridor). < 0 = auto: 25 x
     // the road width; 0 = never.
     double destination_spur_px = -1.0;
+    // Gaps in roads (a road the mask breaks into two stubs, a corridor broken where the ink is
+    // doubled): a road end at least a road width from the border, on a branch at least a road
+    // width long, is joined by a straight road of the mask's width to the nearest other road
+    // within bridge_gap_k road widths and bridge_angle_deg of its heading, when the join runs
+    // through `bridge_through` (non-zero; empty: free_space, both empty: anywhere) for all but
+    // a tenth of its length off the road, and the road it meets is not reached from the end
+    // along the skeleton within 3 x the join (a bend of the same road). 0 = never.
+    double bridge_gap_k = 0.0;
+    double bridge_angle_deg = 30.0;
+    cv::Mat bridge_through;
 
     // false with a message when a value is out of range.
     bool is_valid(std::string* error) const;
@@ -88,7 +98,8 @@ struct FromMaskStats {
     double arm_width_px = 0.0;   // median arm width the offsets came from (free space, or the mask)
     std::size_t road_pixels = 0, skeleton_pixels = 0;
     std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
-    std::size_t merged_crossroads = 0;  // junction pairs merged into one crossroad (merge_collinear_k)
+    std::size_t merged_crossroads = 0;
+    std::size_t bridged_gaps = 0;  // road ends joined across a gap (FromMaskOptions::bridge_gap_k)  // junction pairs merged into one crossroad (merge_collinear_k)
     // Destinations given (FromMaskOptions::destinations): snapped to a road end / cut into a
     // road / farther than the snap distance from any road (left out of the SAM).
     std::size_t destinations_at_ends = 0, destinations_on_roads = 0, destinations_unsnapped = 0;

@@ -56,6 +56,12 @@ struct RoadModelParams {
     bool free_space_width = false;
     int free_threshold = 128;
     double node_k = 0.0;  // from-mask's node_k; 0 = its default
+    // Reading: gaps in the mask bridged (osm::FromMaskOptions::bridge_gap_k; 0 = never). A join
+    // may run where the road probability is above bridge_threshold (< 0: nowhere) or, with
+    // bridge_free_space and free_space_width, through the free space.
+    double bridge_k = 0.0;
+    double bridge_threshold = -1.0;
+    bool bridge_free_space = true;
     nlohmann::json to_json() const;
     static RoadModelParams from_json(const nlohmann::json& j);
 };
