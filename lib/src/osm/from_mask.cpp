@@ -643,6 +643,12 @@ std::size_t bridge_gaps(cv::Mat& bin, double width, const FromMaskOptions& opt) 
     trace_skeleton(skel, px, pdeg, branches);
     std::vector<cv::Point> sk;
     if (cv::countNonZero(skel) > 0) cv::findNonZero(skel, sk);
+    // The skeleton pixels in square cells of the reach (raster order within each cell), so
+    // that an end looks only at the 3 x 3 cells around it.
+    const int cell = std::max(1, static_cast<int>(std::ceil(reach)));
+    const int gw = (bin.cols + cell - 1) / cell, gh = (bin.rows + cell - 1) / cell;
+    std::vector<std::vector<cv::Point>> grid(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
+    for (const auto& q : sk) grid[static_cast<std::size_t>(q.y / cell) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(q.x / cell)].push_back(q);
     const cv::Mat& through = opt.bridge_through.empty() ? opt.free_space : opt.bridge_through;
     if (!through.empty() && (through.size() != bin.size() || through.type() != CV_8UC1))
         throw std::invalid_argument("sam_from_mask: the bridge mask must be an 8-bit single-channel image of the mask's size");
@@ -689,14 +695,20 @@ std::size_t bridge_gaps(cv::Mat& bin, double width, const FromMaskOptions& opt) 
                     }
                 frontier.swap(next);
             }
+            // The nearest such pixel; of equally near ones the first in raster order.
             double best = reach;
             cv::Point hit(-1, -1);
-            for (const auto& q : sk) {
-                const double vx = q.x - e.x, vy = q.y - e.y, r = std::hypot(vx, vy);
-                if (r >= best || r < 1.0 || (vx * d.x + vy * d.y) < cos_max * r || stamp[idx(q)] == end_no) continue;
-                best = r;
-                hit = q;
-            }
+            const int cx = e.x / cell, cy = e.y / cell;
+            for (int gy = std::max(0, cy - 1); gy <= std::min(gh - 1, cy + 1); ++gy)
+                for (int gx = std::max(0, cx - 1); gx <= std::min(gw - 1, cx + 1); ++gx)
+                    for (const auto& q : grid[static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(gx)]) {
+                        const double vx = q.x - e.x, vy = q.y - e.y, r = std::hypot(vx, vy);
+                        if (r >= reach || r < 1.0 || r > best || (vx * d.x + vy * d.y) < cos_max * r || stamp[idx(q)] == end_no)
+                            continue;
+                        if (r == best && hit.x >= 0 && (q.y > hit.y || (q.y == hit.y && q.x > hit.x))) continue;
+                        best = r;
+                        hit = q;
+                    }
             if (hit.x < 0) continue;
             if (!through.empty()) {
                 int off = 0, blocked = 0;
