@@ -471,6 +471,20 @@ TEST(FromMaskCli, WritesValidGraphmlAndFailsCleanly) {
             dir);
     EXPECT_EQ(r.code, 2);
     EXPECT_FALSE(fs::exists(out2));
+    r = run(tool() + " from-mask " + q(dir / "map.png") + " " + q(dir / "mask.png") + " --bridge-gap -1 -o " + q(out2), dir);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_FALSE(fs::exists(out2));
+    // --bridge-gap joins a broken road (FromMask.GapsInARoadAreBridgedWhenNothingBlocksThem).
+    cv::imwrite((dir / "broken.png").string(), broken_road_mask());
+    cv::imwrite((dir / "broken_map.png").string(), broken_road_mask());
+    for (const char* k : {"0", "4"}) {
+        const fs::path o = dir / (std::string("bridged_") + k + ".graphml");
+        r = run(tool() + " from-mask " + q(dir / "broken_map.png") + " " + q(dir / "broken.png") + " --road-width 10 --bridge-gap " +
+                    k + " -o " + q(o),
+                dir);
+        ASSERT_EQ(r.code, 0) << r.err;
+        EXPECT_EQ(pieces(io::read_graphml(o.string())).count, std::string(k) == "0" ? 2u : 1u) << k;
+    }
 }
 
 }  // namespace

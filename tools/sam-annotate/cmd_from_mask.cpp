@@ -77,6 +77,15 @@ public:
         app.add_option("--destination-snap", m_opt.destination_snap_px,
                        "A destination farther than this (px) from every road is left out (default: 4 x road width)")
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--bridge-gap", m_opt.bridge_gap_k,
+                       "Join a road end to the nearest road within this many road widths ahead of it (a road the "
+                       "mask breaks in two); 0 = never")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
+        app.add_option("--bridge-angle", m_opt.bridge_angle_deg,
+                       "... and within this many degrees of the end's heading")
+            ->check(CLI::Range(1.0, 89.0))
+            ->capture_default_str();
         m_out.add(app, "Output SAM GraphML");
     }
 
@@ -126,6 +135,11 @@ public:
                                                {"max_deviation_px", m_opt.max_deviation_px},
                                                {"turn_threshold_deg", m_opt.turn_threshold_deg},
                                                {"arm_fraction", m_opt.arm_fraction}};
+        if (m_opt.bridge_gap_k > 0) {
+            params["bridge_gap_k"] = m_opt.bridge_gap_k;
+            params["bridge_angle_deg"] = m_opt.bridge_angle_deg;
+            params["bridged_gaps"] = st.bridged_gaps;
+        }
         if (!m_destinations.empty()) {
             params["destinations"] = std::filesystem::path(m_destinations).filename().string();
             params["destination_snap_px"] = m_opt.destination_snap_px;

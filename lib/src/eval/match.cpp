@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "sam/eval/hungarian.hpp"
+#include "sam/graph/union_find.hpp"
 
 namespace sam::eval {
 
@@ -14,22 +15,6 @@ double default_radius(std::string_view map_type) { return map_type == "satellite
 
 namespace {
 
-struct UnionFind {
-    std::vector<int> parent;
-    explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-    int find(int x) {
-        while (parent[static_cast<std::size_t>(x)] != x) {
-            parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-            x = parent[static_cast<std::size_t>(x)];
-        }
-        return x;
-    }
-    void unite(int a, int b) {
-        a = find(a);
-        b = find(b);
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-    }
-};
 
 double dist(const Point& p, const Point& q) { return std::hypot(p.x - q.x, p.y - q.y); }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sam/graph/geometry.hpp"
+#include "sam/graph/union_find.hpp"
 
 namespace sam {
 
@@ -75,19 +76,11 @@ std::size_t make_bidirectional(Sam& sam) {
 Pieces pieces(const Sam& sam) {
     const auto& g = sam.graph();
     const std::size_t n = sam.num_nodes();
-    std::vector<std::size_t> parent(n);
-    for (std::size_t i = 0; i < n; ++i) parent[i] = i;
-    auto find = [&](std::size_t a) {
-        while (parent[a] != a) a = parent[a] = parent[parent[a]];
-        return a;
-    };
-    for (auto e : boost::make_iterator_range(boost::edges(g))) {
-        const std::size_t a = find(boost::source(e, g)), b = find(boost::target(e, g));
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    DisjointSets<std::size_t> sets(n);
+    for (auto e : boost::make_iterator_range(boost::edges(g))) sets.unite(boost::source(e, g), boost::target(e, g));
     Pieces p;
     std::vector<std::size_t> size(n, 0);
-    for (std::size_t v = 0; v < n; ++v) ++size[find(v)];
+    for (std::size_t v = 0; v < n; ++v) ++size[sets.find(v)];
     for (std::size_t v = 0; v < n; ++v)
         if (size[v] > 0) {
             ++p.count;

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sam/error.hpp"
+#include "sam/graph/union_find.hpp"
 
 namespace sam::osm {
 namespace {
@@ -19,19 +20,6 @@ namespace {
 constexpr int kDx[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
 
-struct UnionFind {
-    std::vector<int> p;
-    explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-    int find(int a) {
-        while (p[static_cast<std::size_t>(a)] != a) a = p[static_cast<std::size_t>(a)] = p[static_cast<std::size_t>(p[static_cast<std::size_t>(a)])];
-        return a;
-    }
-    void unite(int a, int b) {
-        a = find(a);
-        b = find(b);
-        if (a != b) p[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // deterministic
-    }
-};
 
 cv::Mat to_binary(const cv::Mat& mask, int threshold) {
     if (mask.empty()) throw std::invalid_argument("sam_from_mask: empty mask");

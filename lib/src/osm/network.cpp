@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "sam/error.hpp"
+#include "sam/graph/union_find.hpp"
 #include "sam/osm/osm.hpp"
 
 namespace sam::osm {
@@ -41,21 +42,6 @@ bool clip(double ax, double ay, double bx, double by, double xmin, double ymin, 
     return t0 <= t1;
 }
 
-struct UnionFind {
-    std::vector<int> p;
-    explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-    int find(int a) {
-        while (p[static_cast<std::size_t>(a)] != a)
-            a = p[static_cast<std::size_t>(a)] = p[static_cast<std::size_t>(p[static_cast<std::size_t>(a)])];
-        return a;
-    }
-    void unite(int a, int b) {
-        a = find(a);
-        b = find(b);
-        if (a != b)
-            p[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // smallest index leads: deterministic
-    }
-};
 
 struct Vertex {
     GeoPoint pos;

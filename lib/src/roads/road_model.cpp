@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sam/error.hpp"
+#include "sam/graph/union_find.hpp"
 #include "sam/nn/model_file.hpp"
 #include "sam/nn/runtime.hpp"
 
@@ -261,18 +262,13 @@ std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam&
         nodes.push_back(v);
     }
     const std::size_t n = nodes.size();
-    std::vector<std::size_t> parent(n);
-    std::iota(parent.begin(), parent.end(), std::size_t{0});
-    auto find = [&](std::size_t a) {
-        while (parent[a] != a) a = parent[a] = parent[parent[a]];
-        return a;
-    };
+    DisjointSets<std::size_t> sets(n);
+    auto find = [&](std::size_t a) { return sets.find(a); };
     for (EdgeId e : sam.edges()) {
         const int bi = sam.edge(e).behaviour;
         const std::string& b = sam.behaviours().contains(bi) ? sam.behaviours().name(bi) : std::string();
         if (b.find("left") != std::string::npos || b.find("right") != std::string::npos) {
-            const std::size_t a = find(index[sam.source(e)]), c = find(index[sam.target(e)]);
-            if (a != c) parent[std::max(a, c)] = std::min(a, c);
+            sets.unite(index[sam.source(e)], index[sam.target(e)]);
         }
     }
     auto pos = [&](std::size_t i) { return cv::Point2d(sam.node(nodes[i]).x, sam.node(nodes[i]).y); };
