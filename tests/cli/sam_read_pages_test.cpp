@@ -2,6 +2,7 @@
 // (export-geo works on the prediction), a PDF is read a page at a time (--page, --dpi) and a
 // batch reads every page to <stem>_pN.graphml. The maps are made here (sam-synth --georef, a
 // PDF written by hand); the reads stop after the node stage (--stage nodes), the fast part.
+// sam-annotate draw and edit --serve show the page a SAM was read from.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 
 #include "io/pdf_fixture.hpp"
 #include "sam/io/graphml.hpp"
+#include "sam/io/image.hpp"
 #include "sam_test_paths.hpp"
 #include "tool_runner.hpp"
 
@@ -108,6 +110,45 @@ TEST(SamReadPages, PdfPagesSingleAndBatch) {
                                         "sam_read_pdf");
     ASSERT_EQ(single2.rc, 0) << single2.err;
     EXPECT_EQ(test::slurp(dir / "single2.graphml"), test::slurp(dir / "out" / "plan_p2.graphml"));
+}
+
+// sam-annotate draw finds the page and resolution the SAM records: page 2 at 75 dpi is 300 px
+// wide, where page 1 at the default 150 dpi would be 600 px and refused as the wrong map.
+TEST(SamReadPages, DrawShowsThePdfPageTheSamWasReadFrom) {
+    const auto dir = scratch("sam_annotate_pdf");
+    const auto pdf = dir / "plan.pdf";
+    std::ofstream(pdf, std::ios::binary) << two_page_pdf();
+    const auto sam = dir / "p2.graphml";
+    const auto read = test::run_tool("sam-read", "--type floorplan --road-model none --stage nodes --page 2 --dpi 75 " + pdf.string() +
+                                                     " -o " + sam.string(),
+                                     {}, "sam_annotate_pdf");
+    ASSERT_EQ(read.rc, 0) << read.err;
+    const auto drawn = dir / "p2.png";
+    const auto draw = test::run_tool("sam-annotate", "draw -v --no-legend " + pdf.string() + " " + sam.string() + " -o " + drawn.string(),
+                                     {}, "sam_annotate_pdf");
+    ASSERT_EQ(draw.rc, 0) << draw.err;
+    EXPECT_NE(draw.err.find("plan.pdf: page 2 of 2 at 75 dpi"), std::string::npos) << draw.err;
+    const auto size = io::image_size(drawn.string());
+    EXPECT_EQ(size.width, 300);
+    EXPECT_EQ(size.height, 150);
+    // Given, --page and --dpi win: page 1 at 75 dpi has the size; at 150 dpi the map is another size.
+    EXPECT_EQ(test::run_tool("sam-annotate", "draw --page 1 " + pdf.string() + " " + sam.string() + " -o " + (dir / "p1.png").string(), {},
+                             "sam_annotate_pdf")
+                  .rc,
+              0);
+    const auto wrong = test::run_tool("sam-annotate", "draw --dpi 150 " + pdf.string() + " " + sam.string() + " -o " +
+                                                          (dir / "wrong.png").string(),
+                                      {}, "sam_annotate_pdf");
+    EXPECT_EQ(wrong.rc, 1);
+    EXPECT_NE(wrong.err.find("is 600 x 300"), std::string::npos) << wrong.err;
+    EXPECT_FALSE(fs::exists(dir / "wrong.png"));
+    EXPECT_EQ(test::run_tool("sam-annotate", "draw --page 3 " + pdf.string() + " " + sam.string() + " -o " + (dir / "p3.png").string(), {},
+                             "sam_annotate_pdf")
+                  .rc,
+              1);
+    // Only the editor's --serve shows a map.
+    EXPECT_EQ(test::run_tool("sam-annotate", "edit --page 2 " + sam.string() + " -o " + (dir / "e.graphml").string(), {}, "sam_annotate_pdf").rc,
+              2);
 }
 
 }  // namespace

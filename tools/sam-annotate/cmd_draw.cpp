@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "command.hpp"
+#include "map_page.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/draw/draw.hpp"
 #include "sam/error.hpp"
@@ -39,6 +40,7 @@ public:
         app.add_flag("--labels", m_opt.labels, "Write node ids beside the nodes");
         app.add_flag("--no-legend", m_no_legend, "Leave the legend out");
         app.add_flag("--ignore-size", m_ignore_size, "Draw even when the SAM records another image size than the map's");
+        m_page.add(app);
         m_out.add(app, "Output picture, .png or .svg");
     }
     int run() override {
@@ -57,8 +59,8 @@ public:
         // Refuse early, before any work, rather than fail at the rename.
         m_out.check();
 
-        const cv::Mat map = io::read_image(m_map);
         const Sam sam = io::read_graphml(m_sam);
+        const cv::Mat map = read_map_page_for(m_map, &sam, m_page);
         io::require_finite_positions(sam, io::display_name(m_sam));
         check_size(sam, m_sam, map);
         const bool title_given = !m_opt.title.empty();
@@ -98,6 +100,7 @@ private:
     double m_radius = 0.0;
     bool m_no_legend = false, m_ignore_size = false;
     draw::DrawOptions m_opt;
+    MapPageOptions m_page;
     OutputOptions m_out;
 };
 

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "map_page.hpp"
 #include "sam/cli/runner.hpp"
 #include "sam/edit/server.hpp"
 #include "sam/edit/session.hpp"
@@ -47,6 +48,10 @@ public:
         app.add_option("--line-scale", m_line_scale, "With --serve: thicker (> 1) or thinner (< 1) lines, as sam-annotate draw")
             ->check(CLI::Range(0.05, 10.0))
             ->capture_default_str();
+        app.add_option("--page", m_page.page, "With --serve: page of a PDF or multi-page TIFF map (default: the SAM's, else 1)")
+            ->check(CLI::PositiveNumber);
+        app.add_option("--dpi", m_page.dpi, "With --serve: rasterise a PDF map at this resolution (default: the SAM's, else 150)")
+            ->check(CLI::Range(10.0, 1200.0));
         app.add_option("--remove-edge", m_remove_edge, "SRC:DST  remove the edge SRC -> DST");
         app.add_option("--remove-node", m_remove_node, "ID  remove a node and its edges");
         app.add_option("--add-node", m_add_node, "ID=KIND,X,Y  add a node (kind changepoint|destination)");
@@ -60,7 +65,7 @@ public:
     int run() override {
         if (m_serve) return serve();
         if (m_inputs.size() != 1) throw UsageError("edit takes one SAM (MAP [SAM] only with --serve)");
-        for (const auto* o : {"--host", "--port", "--format", "--type", "--line-scale"})
+        for (const auto* o : {"--host", "--port", "--format", "--type", "--line-scale", "--page", "--dpi"})
             if (m_app->count(o) > 0) throw UsageError(std::string(o) + " needs --serve");
         m_input = m_inputs[0];
         m_out.check();
@@ -179,6 +184,7 @@ private:
     std::string m_host = "127.0.0.1", m_format = "graphml", m_type;
     int m_port = 0;
     double m_line_scale = 1.0;
+    MapPageOptions m_page;
     std::string m_input;
     std::vector<std::string> m_remove_edge, m_remove_node, m_add_node, m_move, m_set_kind, m_add_edge, m_set_behaviour;
     bool m_bidirectional = false;
@@ -222,7 +228,7 @@ int EditCommand::serve() {
     so.start_is_output = same_file;
     so.line_scale = m_line_scale;
     cli::require_new_output(so.output, so.overwrite);  // before the map is read (the session checks again)
-    cv::Mat map = io::read_image(map_path);
+    cv::Mat map = read_map_page_for(map_path, m_inputs.size() == 2 ? &start : nullptr, m_page);
     std::unique_ptr<edit::Session> session;
     try {
         session = std::make_unique<edit::Session>(std::move(map), std::move(start), so);
