@@ -312,11 +312,12 @@ TEST(RoadModel, TrainedOnGeneratedMaps) {
 }
 
 
-// sam-read --type sketch reads through the bundled sketch_road.pt and keeps that read when it is
-// one connected piece; a map whose corridors a wall cuts reads in pieces, and the node and edge
-// networks read it instead (the provenance says which, and why). A road model the user names
-// is kept as it reads.
-TEST(RoadRead, SketchRoadReadKeptWhenOnePieceElseTheNetworks) {
+// The default sketch read keeps the road read unless it reads no road, or is more pieces than
+// the model's card keeps (keep_pieces: the bundled half-resolution model keeps any number, as
+// measured in eval/README.md; session 13's model kept one). A wall painted across test sketch
+// 200000 cuts its road read in two; the provenance says which read was kept, and why. A road
+// model the user names is kept as it reads.
+TEST(RoadRead, SketchRoadReadKeptUnlessMorePiecesThanTheCardKeeps) {
     const fs::path d = temp_dir("sketch_fallback");
     auto g = synth::generate_map(synth::MapType::sketch, 200000);
     cv::Mat cut = g.rendering.image.clone();
@@ -330,21 +331,36 @@ TEST(RoadRead, SketchRoadReadKeptWhenOnePieceElseTheNetworks) {
     auto params = [&](const std::string& name) {
         return nlohmann::json::parse(io::read_graphml((d / name).string()).props().provenance.parameters);
     };
+    const fs::path bundled = fs::path(sam::test::source_dir) / "models";
+    ASSERT_EQ(roads::RoadModel::load((bundled / "sketch_road.pt").string()).params.keep_pieces, 0);
     std::string err;
     ASSERT_EQ(run(read + "-v '" + (d / "map.png").string() + "' -o '" + (d / "kept.graphml").string() + "'", &err), 0) << err;
     EXPECT_NE(err.find("sketch_road.pt"), std::string::npos) << err;
     EXPECT_EQ(params("kept.graphml")["road_model"]["file"], "sketch_road.pt");
     EXPECT_FALSE(params("kept.graphml").contains("road_read"));
     EXPECT_EQ(sam::pieces(io::read_graphml((d / "kept.graphml").string())).count, 1u);
+    // The bundled card keeps the cut map's two pieces.
+    ASSERT_EQ(run(read + "'" + (d / "cut.png").string() + "' -o '" + (d / "pieces.graphml").string() + "'", &err), 0) << err;
+    EXPECT_FALSE(params("pieces.graphml").contains("road_read"));
+    EXPECT_GT(sam::pieces(io::read_graphml((d / "pieces.graphml").string())).count, 1u);
 
-    ASSERT_EQ(run(read + "-v '" + (d / "cut.png").string() + "' -o '" + (d / "fallback.graphml").string() + "'", &err), 0) << err;
+    // A model dir whose sketch road model keeps one piece: the cut map falls back to the networks.
+    const fs::path dir = d / "models";
+    fs::create_directories(dir);
+    for (const auto& f : fs::directory_iterator(bundled))
+        if (f.is_regular_file() && f.path().filename() != "sketch_road.pt") fs::create_symlink(f.path(), dir / f.path().filename());
+    auto one = roads::RoadModel::load((bundled / "sketch_road.pt").string());
+    one.params.keep_pieces = 1;
+    one.save((dir / "sketch_road.pt").string());
+    const std::string read_one = "SAM_MODEL_DIR='" + dir.string() + "' " + read;
+    ASSERT_EQ(run(read_one + "-v '" + (d / "cut.png").string() + "' -o '" + (d / "fallback.graphml").string() + "'", &err), 0) << err;
     EXPECT_NE(err.find("read with the node and edge networks instead"), std::string::npos) << err;
     EXPECT_EQ(err.find("warning:"), std::string::npos) << "the rejected road read's warnings are not the read's: " << err;
     const auto fallback = params("fallback.graphml");
     EXPECT_FALSE(fallback.contains("road_model"));
     ASSERT_TRUE(fallback.contains("road_read")) << fallback.dump();
     EXPECT_EQ(fallback["road_read"]["kept"], false);
-    EXPECT_NE(fallback["road_read"]["why"].get<std::string>().find("pieces"), std::string::npos);
+    EXPECT_NE(fallback["road_read"]["why"].get<std::string>().find("keeps 1 piece at most"), std::string::npos) << fallback.dump();
     const Sam networks = io::read_graphml((d / "fallback.graphml").string());
     EXPECT_GT(networks.num_edges(), 0u);  // (a destination the wall cuts off stays without an edge)
     EXPECT_EQ(networks.props().provenance.model, "sketch_node.pt");
@@ -353,9 +369,9 @@ TEST(RoadRead, SketchRoadReadKeptWhenOnePieceElseTheNetworks) {
         << err;
     EXPECT_FALSE(params("none.graphml").contains("road_read"));
     EXPECT_EQ(io::read_graphml((d / "none.graphml").string()).num_edges(), networks.num_edges());
-
-    const std::string named = (fs::path(sam::test::source_dir) / "models" / "sketch_road.pt").string();
-    ASSERT_EQ(run(read + "--road-model '" + named + "' '" + (d / "cut.png").string() + "' -o '" + (d / "named.graphml").string() + "'",
+    // A road model the user names is kept as it reads.
+    ASSERT_EQ(run(read_one + "--road-model '" + (dir / "sketch_road.pt").string() + "' '" + (d / "cut.png").string() + "' -o '" +
+                      (d / "named.graphml").string() + "'",
                   &err),
               0)
         << err;

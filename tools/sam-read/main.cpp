@@ -59,9 +59,9 @@ struct ReadOptions {
     std::string road_model;     // phi_road: the whole read through a road mask (satellite)
     double road_threshold = -1;  // < 0 = the road model's
     std::string road_mask;      // also write the road mask read (.png)
-    // The bundled sketch road model's read is kept only when it is one connected piece; otherwise
-    // the node and edge networks read the map (eval/README.md: a real sketch's hatching and broken
-    // strokes break the mask into pieces, where the networks read it far better).
+    // The bundled sketch road model's read gives way to the node and edge networks when its mask
+    // holds no road the destinations reach, or when it is more pieces than the model's card keeps
+    // (RoadModelParams::keep_pieces; eval/README.md measures the rules).
     bool road_fallback = false;
     bool overwrite = false;
     bool per_patch = false;
@@ -247,7 +247,8 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     // model (road mask -> the reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on
     // TuasSouth3 against .23 through the node and edge networks, .85 on floorplan-synth against
     // .47, .87 on sketch-synth against .76), unless a node-stage option asks for the networks.
-    // A sketch's road read is kept only when it is one piece (road_fallback).
+    // A sketch's road read gives way to the networks when it reads no road, or is more pieces
+    // than its model's card keeps (road_fallback; RoadModelParams::keep_pieces).
     if (o.road_model == "none") {
         o.road_model.clear();
     } else if (o.road_model.empty() && (o.type == "satellite" || o.type == "floorplan" || o.type == "sketch") &&
@@ -349,9 +350,11 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         try {
             sam = run_road_read(image, o, params, mask_png, models, &warnings);
             const auto p = pieces(sam);
-            if (p.count != 1)
+            const int keep = models.road(o.road_model).params.keep_pieces;  // the card's rule
+            if (keep > 0 && p.count > static_cast<std::size_t>(keep))
                 road_rejected = "the road read is " + std::to_string(p.count) + " pieces (the largest " +
-                                std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes)";
+                                std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes; the model keeps " +
+                                std::to_string(keep) + (keep == 1 ? " piece" : " pieces") + " at most)";
         } catch (const IoError&) {
             throw;  // a file that cannot be read (the map's destinations, the model) fails either way
         } catch (const Error& e) {
@@ -757,7 +760,7 @@ int main(int argc, char** argv) {
                    "Read the whole map through this road model (sam-train-export road): road mask -> "
                    "the reference's SAM rules, spanning --destinations; replaces the node and edge networks "
                    "(default with --type satellite, floorplan or sketch: the bundled satellite_road.pt, floorplan_road.pt "
-                   "or sketch_road.pt, a sketch's read kept only when it is one connected piece, else the networks read it; "
+                   "or sketch_road.pt, a sketch's read kept unless it reads no road or more pieces than its card keeps, else the networks read it; "
                    "'none': the networks)");
     app.add_option("--road-threshold", o.road_threshold, "Road probability threshold (default: the road model's)")
         ->check(finite_range(0, 1));

@@ -88,6 +88,7 @@ nlohmann::json RoadModelParams::to_json() const {
         j["free_threshold"] = free_threshold;
     }
     if (node_k > 0) j["node_k"] = node_k;
+    if (keep_pieces != 1) j["keep_pieces"] = keep_pieces;
     if (bridge_k > 0) {
         j["bridge_k"] = bridge_k;
         j["bridge_threshold"] = bridge_threshold;
@@ -110,6 +111,8 @@ RoadModelParams RoadModelParams::from_json(const nlohmann::json& j) {
     p.bridge_k = j.value("bridge_k", p.bridge_k);
     p.bridge_threshold = j.value("bridge_threshold", p.bridge_threshold);
     p.bridge_free_space = j.value("bridge_free_space", p.bridge_free_space);
+    p.keep_pieces = j.value("keep_pieces", p.keep_pieces);
+    if (p.keep_pieces < 0) throw std::invalid_argument("road model keep_pieces must be 0 (any) or a number of pieces");
     if (!(p.bridge_k >= 0) || p.bridge_k > 100 || !std::isfinite(p.bridge_threshold) || p.bridge_threshold >= 1)
         throw std::invalid_argument("road model gap-bridging parameters out of range");
     if (p.free_threshold < 0 || p.free_threshold > 254 || !(p.node_k >= 0) || p.node_k > 10)

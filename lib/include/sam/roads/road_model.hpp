@@ -62,6 +62,10 @@ struct RoadModelParams {
     double bridge_k = 0.0;
     double bridge_threshold = -1.0;
     bool bridge_free_space = true;
+    // sam-read's default sketch read: the road read is kept when it is at most this many pieces
+    // (weakly connected components; 0 = any number), else the node and edge networks read the
+    // map. Models whose card does not say keep one piece only (session 13's rule).
+    int keep_pieces = 1;
     nlohmann::json to_json() const;
     static RoadModelParams from_json(const nlohmann::json& j);
 };
