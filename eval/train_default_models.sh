@@ -134,13 +134,16 @@ fi
 "$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --centre-lines --free-space-width \
     --node-k 0.875 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" -o "$OUT/floorplan_road.pt" --overwrite \
     2> "$OUT/floorplan_road.pt.log"
-# The sketch road model (sketch_road.pt: sam-read --type sketch reads the whole sketch through it
-# and keeps the read when it is one connected piece, else the networks read it): the floor-plan
-# recipe on the sketch node model's training maps (5 reference sketches + 80 generated); node_k
-# 1.1 chosen by whole-read (C) F1 on sketch-val (.817 / .825 / .835 / .830 / .830 / .807 at
-# 0.875 / 1.0 / 1.1 / 1.2 / 1.3 / 1.45) and set with the card, models/cards/sketch_road.json, as is
-# gap bridging through the free space (bridge_k 3: eval/README.md, session 14).
-"$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --centre-lines --free-space-width \
+# The sketch road model (sketch_road.pt: sam-read --type sketch reads the whole sketch through it,
+# in as many pieces as it reads, and the networks read it only when the mask holds no road the
+# destinations reach): the floor-plan recipe at half resolution (--scale 0.5: crops of 96 px there,
+# the target 1.5 px either side, from-mask's road width 4 px there, 8 px on the map) on the sketch
+# node model's training maps (5 reference sketches + 80 generated); node_k 1.1, threshold 0.5, gap
+# bridging (bridge_k 3) and keeping any number of pieces (keep_pieces 0) chosen by whole-read (C)
+# F1 on 50 generated sketches (seeds 100000-100049; eval/README.md, session 14) and set with the
+# card, models/cards/sketch_road.json. Reproducible to the byte (one thread).
+"$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --scale 0.5 --positive 1.5 --ignore 3 --road-width 4 \
+    --centre-lines --free-space-width --node-k 1.1 \
     --data "$REF/hand_drawn" --exclude COM2_L3 ICUBE_L3 --data "$WORK/sketch-train80" --val "$WORK/sketch-val" \
     -o "$OUT/sketch_road.raw.pt" --overwrite 2> "$OUT/sketch_road.pt.log"
 "$BUILD/tools/sam-model/sam-model" recard "$OUT/sketch_road.raw.pt" --patch models/cards/sketch_road.json \

@@ -23,8 +23,8 @@ need_file() { [ -f "$1" ] || fail "missing $1"; }
 
 # sam-read on the bundled example with the installed tree at $1 (bin/sam-read, its models in
 # $1/share/sam/models); stderr to $2; more sam-read options after. SAM_MODEL_DIR unset: the models
-# must come from $1. By default a sketch reads through sketch_road.pt (kept: the example's road
-# read is one piece); --road-model none reads with sketch_node.pt and sketch_edge.pt.
+# must come from $1. By default a sketch reads through sketch_road.pt (kept: the example's mask
+# holds the destinations' roads); --road-model none reads with sketch_node.pt and sketch_edge.pt.
 read_example() {
   local tree=$1 err=$2
   shift 2
