@@ -48,10 +48,7 @@ public:
         app.add_option("--line-scale", m_line_scale, "With --serve: thicker (> 1) or thinner (< 1) lines, as sam-annotate draw")
             ->check(CLI::Range(0.05, 10.0))
             ->capture_default_str();
-        app.add_option("--page", m_page.page, "With --serve: page of a PDF or multi-page TIFF map (default: the SAM's, else 1)")
-            ->check(CLI::PositiveNumber);
-        app.add_option("--dpi", m_page.dpi, "With --serve: rasterise a PDF map at this resolution (default: the SAM's, else 150)")
-            ->check(CLI::Range(10.0, 1200.0));
+        m_page.add(app, "With --serve: ");
         app.add_option("--remove-edge", m_remove_edge, "SRC:DST  remove the edge SRC -> DST");
         app.add_option("--remove-node", m_remove_node, "ID  remove a node and its edges");
         app.add_option("--add-node", m_add_node, "ID=KIND,X,Y  add a node (kind changepoint|destination)");

@@ -1,5 +1,7 @@
 #include "map_page.hpp"
 
+#include <cctype>
+
 #include <nlohmann/json.hpp>
 
 #include "sam/cli/runner.hpp"
@@ -9,13 +11,16 @@
 
 namespace sam::annotate {
 
-void MapPageOptions::add(CLI::App& app) {
-    app.add_option("--page", page,
-                   "Page of a PDF or multi-page TIFF map (default: the page the SAM records, as sam-read writes it, "
-                   "else 1)")
+void MapPageOptions::add(CLI::App& app, const std::string& with) {
+    // "With --serve: page of ..." or "Page of ...".
+    auto help = [&](std::string text) {
+        if (!with.empty()) text[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(text[0])));
+        return with + text;
+    };
+    app.add_option("--page", page, help("Page of a PDF or multi-page TIFF map (default: the page the SAM records, as sam-read writes it, else 1)"))
         ->check(CLI::PositiveNumber);
-    app.add_option("--dpi", dpi, "Rasterise a PDF map at this resolution (default: the SAM's, else " +
-                                     std::to_string(static_cast<int>(osm::default_pdf_dpi)) + ")")
+    app.add_option("--dpi", dpi, help("Rasterise a PDF map at this resolution (default: the SAM's, else " +
+                                      std::to_string(static_cast<int>(osm::default_pdf_dpi)) + ")"))
         ->check(CLI::Range(10.0, 1200.0));
 }
 

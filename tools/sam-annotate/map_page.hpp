@@ -14,7 +14,8 @@ namespace sam::annotate {
 struct MapPageOptions {
     int page = 0;      // 0 = the SAM's (sam-read records page and dpi), else 1
     double dpi = 0.0;  // 0 = the SAM's, else osm::default_pdf_dpi
-    void add(CLI::App& app);
+    // --page and --dpi; `with` opens their help ("With --serve: ").
+    void add(CLI::App& app, const std::string& with = {});
 };
 
 // The page of `map` (a path, '-' = stdin) that `sam` was read from: --page / --dpi where given,

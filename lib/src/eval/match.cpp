@@ -15,7 +15,6 @@ double default_radius(std::string_view map_type) { return map_type == "satellite
 
 namespace {
 
-
 double dist(const Point& p, const Point& q) { return std::hypot(p.x - q.x, p.y - q.y); }
 
 // Pairs (a, b) closer than radius, found through a grid of radius-sized cells.

@@ -20,7 +20,6 @@ namespace {
 constexpr int kDx[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
 
-
 cv::Mat to_binary(const cv::Mat& mask, int threshold) {
     if (mask.empty()) throw std::invalid_argument("sam_from_mask: empty mask");
     cv::Mat grey;
@@ -618,13 +617,11 @@ void restrict_to_destinations(RoadNetwork& net, const std::vector<cv::Point2d>& 
     drop_dead(net, dead);
 }
 
-// FromMaskOptions::bridge_gap_k: the joins across gaps in the cleaned mask `bin`, drawn into
-// it. Returns how many were drawn.
-std::size_t bridge_gaps(cv::Mat& bin, double width, const FromMaskOptions& opt) {
+// FromMaskOptions::bridge_gap_k: the joins across gaps in the cleaned mask `bin` (whose
+// skeleton is `skel`), drawn into it. Returns how many were drawn.
+std::size_t bridge_gaps(cv::Mat& bin, const cv::Mat& skel, double width, const FromMaskOptions& opt) {
     const double reach = opt.bridge_gap_k * width;
     if (reach <= 0) return 0;
-    cv::Mat skel, dist;
-    skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);
     std::vector<cv::Point> px;
     std::vector<int> pdeg;
     std::vector<Branch> branches;
@@ -854,10 +851,11 @@ RoadNetwork road_network_from_mask(const cv::Mat& mask, const FromMaskOptions& o
 
     // 2. Clean, skeletonise.
     cv::Mat bin = clean_road_mask(mask, opt, width, &st);
-    st.bridged_gaps = bridge_gaps(bin, width, opt);
-    st.road_pixels = static_cast<std::size_t>(cv::countNonZero(bin));
     cv::Mat skel, dist;
     skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);
+    st.bridged_gaps = bridge_gaps(bin, skel, width, opt);
+    if (st.bridged_gaps > 0) skeleton_and_distance(bin, static_cast<int>(std::ceil(width)) + 2, skel, dist);
+    st.road_pixels = static_cast<std::size_t>(cv::countNonZero(bin));
     st.skeleton_pixels = static_cast<std::size_t>(cv::countNonZero(skel));
     if (st.skeleton_pixels == 0) throw Error("no road in the mask (nothing above the threshold after cleaning)");
 

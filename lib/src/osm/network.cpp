@@ -42,7 +42,6 @@ bool clip(double ax, double ay, double bx, double by, double xmin, double ymin, 
     return t0 <= t1;
 }
 
-
 struct Vertex {
     GeoPoint pos;
     std::int64_t osm = 0;  // 0 = boundary vertex made by clipping

@@ -266,7 +266,6 @@ std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam&
     }
     const std::size_t n = nodes.size();
     DisjointSets<std::size_t> sets(n);
-    auto find = [&](std::size_t a) { return sets.find(a); };
     for (EdgeId e : sam.edges()) {
         const int bi = sam.edge(e).behaviour;
         const std::string& b = sam.behaviours().contains(bi) ? sam.behaviours().name(bi) : std::string();
@@ -280,15 +279,15 @@ std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam&
     std::vector<cv::Vec2d> rhs(n, cv::Vec2d(0, 0)), mean(n, cv::Vec2d(0, 0));
     std::vector<int> members(n, 0), lines(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t r = find(i);
+        const std::size_t r = sets.find(i);
         mean[r] += cv::Vec2d(pos(i).x, pos(i).y);
         ++members[r];
     }
     for (EdgeId e : sam.edges()) {
         const std::size_t s = index[sam.source(e)], t = index[sam.target(e)];
         for (auto [a, b] : {std::pair{s, t}, std::pair{t, s}}) {
-            const std::size_t r = find(a);
-            if (r == find(b) || members[r] < 2) continue;
+            const std::size_t r = sets.find(a);
+            if (r == sets.find(b) || members[r] < 2) continue;
             cv::Point2d d = pos(b) - pos(a);
             const double len = std::hypot(d.x, d.y);
             if (len <= 0) continue;
@@ -301,13 +300,13 @@ std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam&
     }
     std::vector<cv::Point2d> centre(n);
     for (std::size_t r = 0; r < n; ++r) {
-        if (find(r) != r) continue;
+        if (sets.find(r) != r) continue;
         const cv::Vec2d m = mean[r] * (1.0 / members[r]);
         centre[r] = {m[0], m[1]};
         if (members[r] < 2 || lines[r] < 2) continue;
         double spread = 0;
         for (std::size_t i = 0; i < n; ++i)
-            if (find(i) == r) spread = std::max(spread, std::hypot(pos(i).x - m[0], pos(i).y - m[1]));
+            if (sets.find(i) == r) spread = std::max(spread, std::hypot(pos(i).x - m[0], pos(i).y - m[1]));
         const cv::Matx22d& M = A[r];
         const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
         if (std::abs(det) < 1e-6 * lines[r] * lines[r]) continue;  // parallel arms (a straight pass)
@@ -317,7 +316,7 @@ std::vector<std::pair<cv::Point2d, cv::Point2d>> centre_line_segments(const Sam&
     std::vector<std::pair<cv::Point2d, cv::Point2d>> out;
     std::set<std::pair<std::size_t, std::size_t>> seen;
     for (EdgeId e : sam.edges()) {
-        std::size_t a = find(index[sam.source(e)]), b = find(index[sam.target(e)]);
+        std::size_t a = sets.find(index[sam.source(e)]), b = sets.find(index[sam.target(e)]);
         if (a == b) continue;
         if (a > b) std::swap(a, b);
         if (seen.insert({a, b}).second) out.emplace_back(centre[a], centre[b]);

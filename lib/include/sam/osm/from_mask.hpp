@@ -98,8 +98,8 @@ struct FromMaskStats {
     double arm_width_px = 0.0;   // median arm width the offsets came from (free space, or the mask)
     std::size_t road_pixels = 0, skeleton_pixels = 0;
     std::size_t dropped_components = 0, filled_holes = 0, pruned_spurs = 0;
-    std::size_t merged_crossroads = 0;
-    std::size_t bridged_gaps = 0;  // road ends joined across a gap (FromMaskOptions::bridge_gap_k)  // junction pairs merged into one crossroad (merge_collinear_k)
+    std::size_t merged_crossroads = 0;  // junction pairs merged into one crossroad (merge_collinear_k)
+    std::size_t bridged_gaps = 0;       // road ends joined across a gap (FromMaskOptions::bridge_gap_k)
     // Destinations given (FromMaskOptions::destinations): snapped to a road end / cut into a
     // road / farther than the snap distance from any road (left out of the SAM).
     std::size_t destinations_at_ends = 0, destinations_on_roads = 0, destinations_unsnapped = 0;
