@@ -103,7 +103,9 @@ TEST(FloorplanStyles, SameSeedSameBytes) {
     std::vector<std::string> seen;
     for (std::uint64_t seed = 0; seed < 30; ++seed) {
         const auto m = sam::synth::generate_map(MapType::floorplan, seed, o);
-        if (seed < 3) EXPECT_EQ(m.rendering.style, sam::synth::generate_map(MapType::floorplan, seed, o).rendering.style);
+        if (seed < 3) {
+            EXPECT_EQ(m.rendering.style, sam::synth::generate_map(MapType::floorplan, seed, o).rendering.style);
+        }
         seen.push_back(m.rendering.style);
     }
     std::sort(seen.begin(), seen.end());
