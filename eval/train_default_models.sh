@@ -1,5 +1,5 @@
 #!/bin/sh
-# Trains the bundled default networks (models/<type>_{node,edge}.pt, satellite_road.pt, floorplan_road.pt) from scratch, with the
+# Trains the bundled default networks (models/<type>_{node,edge}.pt, satellite_road.pt, floorplan_road.pt, floorplan_road_full.pt) from scratch, with the
 # split that eval/Makefile's Table I validates on, and writes them into OUT (default
 # out/models; copy them into models/ to ship them). Run from the repository root after building.
 #   sh eval/train_default_models.sh [OUT]
@@ -126,14 +126,27 @@ if [ -d "${AERIAL:-../shared/data/aerial-roads}/cil2016" ]; then
 else
     echo "train_default_models: no aerial road data: satellite_road.pt not trained" >&2
 fi
-# The floor-plan road model (floorplan_road.pt: sam-read --type floorplan reads the whole plan
+# The floor-plan road models. floorplan_road.pt (sam-read --type floorplan reads the whole plan
 # through it): the corridor centre lines of the 80 floor-plan training maps (clusters collapsed,
-# --centre-lines), arm offsets from the free space's width and node_k 0.875 when reading; threshold
-# 0.3 checked by whole-read (C) F1 on floorplan-val (.758 at 0.2, .831 at 0.3, .810 at 0.4).
-# Reproducible to the byte (one thread). The card's licence etc.: models/cards/floorplan_road.json.
+# --centre-lines) at half resolution (--scale 0.5: crops of 96 px there, the target 1.5 px either
+# side, from-mask's road width 4 px there, 8 px on the map), arm offsets from the free space's
+# width and node_k 0.875 when reading; threshold 0.3 checked by whole-read (C) F1 on 20 generated
+# plans (seeds 100000-100019: .927, .892 at 0.5; the full-resolution model .812; eval/README.md,
+# session 15). Its card (models/cards/floorplan_road.json) names floorplan_road_full.pt as its
+# fallback: the same recipe at full resolution (3 px either side, road width 8 px; threshold 0.3
+# checked on floorplan-val: .758 at 0.2, .831 at 0.3, .810 at 0.4), which reads the plans drawn too
+# small for the half-resolution model. Reproducible to the byte (one thread).
+"$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --scale 0.5 --positive 1.5 --ignore 3 --road-width 4 \
+    --centre-lines --free-space-width --node-k 0.875 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" \
+    -o "$OUT/floorplan_road.raw.pt" --overwrite 2> "$OUT/floorplan_road.pt.log"
+"$BUILD/tools/sam-model/sam-model" recard "$OUT/floorplan_road.raw.pt" --patch models/cards/floorplan_road.json \
+    -o "$OUT/floorplan_road.pt" --overwrite
 "$train" road --seed 1 --steps 2000 --threshold 0.3 --no-tune --road-width 8 --centre-lines --free-space-width \
-    --node-k 0.875 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" -o "$OUT/floorplan_road.pt" --overwrite \
-    2> "$OUT/floorplan_road.pt.log"
+    --node-k 0.875 --data "$WORK/floorplan-train" --val "$WORK/floorplan-val" -o "$OUT/floorplan_road_full.raw.pt" --overwrite \
+    2> "$OUT/floorplan_road_full.pt.log"
+"$BUILD/tools/sam-model/sam-model" recard "$OUT/floorplan_road_full.raw.pt" --patch models/cards/floorplan_road_full.json \
+    -o "$OUT/floorplan_road_full.pt" --overwrite
+rm -f "$OUT/floorplan_road.raw.pt" "$OUT/floorplan_road_full.raw.pt"
 # The sketch road model (sketch_road.pt: sam-read --type sketch reads the whole sketch through it,
 # in as many pieces as it reads, and the networks read it only when the mask holds no road the
 # destinations reach): the floor-plan recipe at half resolution (--scale 0.5: crops of 96 px there,

@@ -378,3 +378,94 @@ TEST(RoadRead, SketchRoadReadKeptUnlessMorePiecesThanTheCardKeeps) {
     EXPECT_EQ(params("named.graphml")["road_model"]["file"], "sketch_road.pt");
     EXPECT_GT(sam::pieces(io::read_graphml((d / "named.graphml").string())).count, 1u);
 }
+
+// A road model's card may name the model that reads a map its own read does not keep
+// (params.fallback, a file beside it): the bundled half-resolution floor-plan model falls back to
+// the full-resolution one where its mask holds no corridor the destinations reach (a plan drawn
+// small, such as annotations/sal2). A chain ends at a model without a fallback: the error, for a
+// floor-plan. The provenance says which read was not kept, and why.
+TEST(RoadRead, FloorplanRoadReadFallsBackToTheModelItsCardNames) {
+    roads::RoadModelParams p;
+    p.fallback = "floorplan_road_full.pt";
+    EXPECT_EQ(roads::RoadModelParams::from_json(p.to_json()).fallback, "floorplan_road_full.pt");
+    EXPECT_FALSE(roads::RoadModelParams().to_json().contains("fallback"));
+    for (const char* bad : {"../floorplan_road.pt", "models/floorplan_road.pt", "floorplan_road.onnx", ".pt", ".."}) {
+        auto j = p.to_json();
+        j["fallback"] = bad;
+        EXPECT_THROW(roads::RoadModelParams::from_json(j), std::invalid_argument) << bad;
+    }
+    const fs::path bundled = fs::path(sam::test::source_dir) / "models";
+    const auto half = roads::RoadModel::load((bundled / "floorplan_road.pt").string());
+    ASSERT_EQ(half.params.fallback, "floorplan_road_full.pt");
+    EXPECT_EQ(half.params.input_scale, 0.5);
+    const auto full = roads::RoadModel::load((bundled / "floorplan_road_full.pt").string());
+    EXPECT_TRUE(full.params.fallback.empty());
+    EXPECT_EQ(full.params.input_scale, 1.0);
+
+    const fs::path d = temp_dir("floorplan_fallback");
+    auto g = synth::generate_map(synth::MapType::floorplan, 200000);
+    cv::imwrite((d / "map.png").string(), g.rendering.image);
+    io::write_graphml(g.rendering.gt.sam, (d / "gt.graphml").string());
+    // A model folder whose models read no road at all (threshold 1: no probability is above it).
+    auto folder = [&](const std::string& name, const std::string& fallback, bool full_reads) {
+        const fs::path dir = d / name;
+        fs::create_directories(dir);
+        for (const auto& f : fs::directory_iterator(bundled))
+            if (f.is_regular_file() && f.path().filename() != "floorplan_road.pt" && f.path().filename() != "floorplan_road_full.pt")
+                fs::create_symlink(f.path(), dir / f.path().filename());
+        auto blind = half;
+        blind.params.threshold = 1.0;
+        blind.params.fallback = fallback;
+        blind.save((dir / "floorplan_road.pt").string());
+        if (full_reads) {
+            fs::create_symlink(bundled / "floorplan_road_full.pt", dir / "floorplan_road_full.pt");
+        } else {
+            auto blind_full = full;
+            blind_full.params.threshold = 1.0;
+            blind_full.save((dir / "floorplan_road_full.pt").string());
+        }
+        return "SAM_MODEL_DIR='" + dir.string() + "' " + std::string(sam::test::tools_dir) +
+               "/sam-read/sam-read --type floorplan --destinations '" + (d / "gt.graphml").string() + "' '" +
+               (d / "map.png").string() + "' -o ";
+    };
+    auto params = [&](const std::string& name) {
+        return nlohmann::json::parse(io::read_graphml((d / name).string()).props().provenance.parameters);
+    };
+    std::string err;
+    ASSERT_EQ(run(folder("falls_back", "floorplan_road_full.pt", true) + "'" + (d / "fallback.graphml").string() + "' -v", &err), 0)
+        << err;
+    EXPECT_NE(err.find("read with floorplan_road_full.pt instead"), std::string::npos) << err;
+    const auto fb = params("fallback.graphml");
+    EXPECT_EQ(fb["road_model"]["file"], "floorplan_road_full.pt") << fb.dump();
+    ASSERT_TRUE(fb.contains("road_read")) << fb.dump();
+    EXPECT_EQ(fb["road_read"]["model"], "floorplan_road.pt");
+    EXPECT_EQ(fb["road_read"]["kept"], false);
+    EXPECT_NE(fb["road_read"]["why"].get<std::string>().find("no road in the mask"), std::string::npos) << fb.dump();
+    const Sam fallback = io::read_graphml((d / "fallback.graphml").string());
+    EXPECT_EQ(fallback.props().provenance.model, "floorplan_road_full.pt");
+    // The same read as naming the full-resolution model.
+    ASSERT_EQ(run(std::string(sam::test::tools_dir) + "/sam-read/sam-read --type floorplan --destinations '" +
+                      (d / "gt.graphml").string() + "' --road-model '" + (bundled / "floorplan_road_full.pt").string() + "' '" +
+                      (d / "map.png").string() + "' -o '" + (d / "named.graphml").string() + "'",
+                  &err),
+              0)
+        << err;
+    const Sam named = io::read_graphml((d / "named.graphml").string());
+    EXPECT_GT(named.num_edges(), 0u);
+    EXPECT_EQ(fallback.num_nodes(), named.num_nodes());
+    EXPECT_EQ(fallback.num_edges(), named.num_edges());
+
+    // The chain ends at a model without a fallback: that read's error, and no output.
+    EXPECT_EQ(run(folder("both_blind", "floorplan_road_full.pt", false) + "'" + (d / "none.graphml").string() + "'", &err), 1)
+        << err;
+    EXPECT_NE(err.find("map.png"), std::string::npos) << err;
+    EXPECT_NE(err.find("no road in the mask"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(d / "none.graphml"));
+    // A card that names itself ends too; one that names a missing file says which.
+    EXPECT_EQ(run(folder("loop", "floorplan_road.pt", true) + "'" + (d / "loop.graphml").string() + "'", &err), 1) << err;
+    EXPECT_NE(err.find("no road in the mask"), std::string::npos) << err;
+    EXPECT_EQ(run(folder("missing", "floorplan_road_gone.pt", true) + "'" + (d / "missing.graphml").string() + "'", &err), 1)
+        << err;
+    EXPECT_NE(err.find("floorplan_road_gone.pt"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(d / "missing.graphml"));
+}

@@ -59,10 +59,11 @@ struct ReadOptions {
     std::string road_model;     // phi_road: the whole read through a road mask (satellite)
     double road_threshold = -1;  // < 0 = the road model's
     std::string road_mask;      // also write the road mask read (.png)
-    // The bundled sketch road model's read gives way to the node and edge networks when its mask
-    // holds no road the destinations reach, or when it is more pieces than the model's card keeps
-    // (RoadModelParams::keep_pieces; eval/README.md measures the rules).
-    bool road_fallback = false;
+    // The bundled road model was picked by the map type: a read it does not keep gives way to its
+    // card's fallback model (RoadModelParams::fallback), and a sketch's in the end to the node and
+    // edge networks: when its mask holds no road the destinations reach, or (sketches) when it is
+    // more pieces than the model's card keeps (RoadModelParams::keep_pieces; eval/README.md).
+    bool road_default = false;
     bool overwrite = false;
     bool per_patch = false;
     int threads = 1;  // cli::add_threads_option sets the default: the machine's cores
@@ -247,8 +248,8 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     // model (road mask -> the reference's SAM rules; eval/README.md: end-to-end (C) F1 .76 on
     // TuasSouth3 against .23 through the node and edge networks, .85 on floorplan-synth against
     // .47, .87 on sketch-synth against .76), unless a node-stage option asks for the networks.
-    // A sketch's road read gives way to the networks when it reads no road, or is more pieces
-    // than its model's card keeps (road_fallback; RoadModelParams::keep_pieces).
+    // A read the model does not keep gives way to its card's fallback model (floor-plans: the
+    // full-resolution model), and a sketch's in the end to the networks (road_default).
     if (o.road_model == "none") {
         o.road_model.clear();
     } else if (o.road_model.empty() && (o.type == "satellite" || o.type == "floorplan" || o.type == "sketch") &&
@@ -259,7 +260,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         } catch (const IoError& e) {
             throw IoError(std::string(e.what()) + " (or --road-model none: the node and edge networks)");
         }
-        o.road_fallback = o.type == "sketch";
+        o.road_default = true;
     }
     // No silent default: the map type picks the bundled models and the post-processing, so it
     // comes from --type or from a file the user gave (the --model card, the --nodes-from graph).
@@ -344,34 +345,52 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
     Sam sam;
     std::string map_type = o.type;
     std::string mask_png;
-    std::string road_rejected;  // why a sketch's road read gave way to the networks (road_fallback)
-    if (!o.road_model.empty() && o.road_fallback) {
-        std::vector<std::string> warnings;
-        try {
-            sam = run_road_read(image, o, params, mask_png, models, &warnings);
-            const auto p = pieces(sam);
-            const int keep = models.road(o.road_model).params.keep_pieces;  // the card's rule
-            if (keep > 0 && p.count > static_cast<std::size_t>(keep))
-                road_rejected = "the road read is " + std::to_string(p.count) + " pieces (the largest " +
-                                std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes; the model keeps " +
-                                std::to_string(keep) + (keep == 1 ? " piece" : " pieces") + " at most)";
-        } catch (const IoError&) {
-            throw;  // a file that cannot be read (the map's destinations, the model) fails either way
-        } catch (const Error& e) {
-            road_rejected = e.what();  // no road in the mask
-        }
-        if (road_rejected.empty()) {
-            for (const auto& w : warnings) cli::log(0, w);
-        } else {
-            cli::log(1, road_rejected + ": read with the node and edge networks instead");
+    if (!o.road_model.empty() && o.road_default) {
+        // The bundled road model's read, or the chain of its card's fallbacks, or (a sketch) the
+        // node and edge networks: each read not kept says why at -v and in the provenance.
+        nlohmann::json not_kept = nlohmann::json::array();
+        std::string why;
+        for (int step = 0;; ++step) {
+            std::vector<std::string> warnings;
+            why.clear();
+            const roads::RoadModel& model = models.road(o.road_model);
+            try {
+                sam = run_road_read(image, o, params, mask_png, models, &warnings);
+                const int keep = model.params.keep_pieces;  // the card's rule (sketches only)
+                const Pieces p = o.type == "sketch" ? pieces(sam) : Pieces{};
+                if (keep > 0 && p.count > static_cast<std::size_t>(keep))
+                    why = "the road read is " + std::to_string(p.count) + " pieces (the largest " +
+                          std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes; the model keeps " +
+                          std::to_string(keep) + (keep == 1 ? " piece" : " pieces") + " at most)";
+            } catch (const IoError&) {
+                throw;  // a file that cannot be read (the map's destinations, the model) fails either way
+            } catch (const Error& e) {
+                why = e.what();  // no road in the mask
+            }
+            if (why.empty()) {
+                for (const auto& w : warnings) cli::log(0, w);
+                break;
+            }
             if (params.is_object())
                 for (const char* key : {"road_model", "road_threshold", "road_width_px", "free_threshold"}) params.erase(key);
-            params["road_read"] = {{"model", std::filesystem::path(o.road_model).filename().string()},
-                                   {"kept", false},
-                                   {"why", road_rejected}};
+            const std::string file = std::filesystem::path(o.road_model).filename().string();
+            not_kept.push_back({{"model", file}, {"kept", false}, {"why", why}});
+            const std::string& next = model.params.fallback;
+            if (!next.empty() && step < 4) {
+                cli::log(1, why + ": read with " + next + " instead (" + file + "'s card)");
+                o.road_model = (std::filesystem::path(o.road_model).parent_path() / next).string();
+                continue;
+            }
+            if (o.type != "sketch") throw Error(why);
+            cli::log(1, why + ": read with the node and edge networks instead");
             o.road_model.clear();
             sam = run_nodes_stage(image, o, params, scores_png, models);
+            break;
         }
+        // One object for the first read not kept (what a sketch's provenance has said since
+        // session 13), with the reads after it; an array where several were not kept.
+        if (not_kept.size() == 1) params["road_read"] = not_kept[0];
+        if (not_kept.size() > 1) params["road_read"] = not_kept;
     } else if (!o.road_model.empty()) {
         sam = run_road_read(image, o, params, mask_png, models);
         if (map_type.empty()) map_type = "satellite";
@@ -760,8 +779,9 @@ int main(int argc, char** argv) {
                    "Read the whole map through this road model (sam-train-export road): road mask -> "
                    "the reference's SAM rules, spanning --destinations; replaces the node and edge networks "
                    "(default with --type satellite, floorplan or sketch: the bundled satellite_road.pt, floorplan_road.pt "
-                   "or sketch_road.pt, a sketch's read kept unless it reads no road or more pieces than its card keeps, else the networks read it; "
-                   "'none': the networks)");
+                   "or sketch_road.pt; a read that reaches no destination's road, or a sketch's in more pieces than its card keeps, "
+                   "gives way to the model its card names (floorplan_road.pt: floorplan_road_full.pt), then for a sketch "
+                   "to the networks; 'none': the networks)");
     app.add_option("--road-threshold", o.road_threshold, "Road probability threshold (default: the road model's)")
         ->check(finite_range(0, 1));
     app.add_option("--road-mask", o.road_mask, "Also write the road mask read with --road-model (.png, - = stdout)");

@@ -89,6 +89,7 @@ nlohmann::json RoadModelParams::to_json() const {
     }
     if (node_k > 0) j["node_k"] = node_k;
     if (keep_pieces != 1) j["keep_pieces"] = keep_pieces;
+    if (!fallback.empty()) j["fallback"] = fallback;
     if (bridge_k > 0) {
         j["bridge_k"] = bridge_k;
         j["bridge_threshold"] = bridge_threshold;
@@ -112,6 +113,12 @@ RoadModelParams RoadModelParams::from_json(const nlohmann::json& j) {
     p.bridge_threshold = j.value("bridge_threshold", p.bridge_threshold);
     p.bridge_free_space = j.value("bridge_free_space", p.bridge_free_space);
     p.keep_pieces = j.value("keep_pieces", p.keep_pieces);
+    p.fallback = j.value("fallback", p.fallback);
+    // A file name beside the model, no path: the chain stays inside the model folder.
+    if (!p.fallback.empty() && (p.fallback.find_first_of("/\\") != std::string::npos || p.fallback == "." ||
+                                p.fallback == ".." || p.fallback.size() < 4 || p.fallback.substr(p.fallback.size() - 3) != ".pt"))
+        throw std::invalid_argument("road model fallback must be the file name of a .pt road model beside it, not \"" +
+                                    p.fallback + "\"");
     if (p.keep_pieces < 0) throw std::invalid_argument("road model keep_pieces must be 0 (any) or a number of pieces");
     if (!(p.bridge_k >= 0) || p.bridge_k > 100 || !std::isfinite(p.bridge_threshold) || p.bridge_threshold >= 1)
         throw std::invalid_argument("road model gap-bridging parameters out of range");

@@ -66,6 +66,11 @@ struct RoadModelParams {
     // (weakly connected components; 0 = any number), else the node and edge networks read the
     // map. Models whose card does not say keep one piece only (session 13's rule).
     int keep_pieces = 1;
+    // sam-read's default read: when this model's read is not kept (its mask holds no road the
+    // destinations reach, or more pieces than keep_pieces on a sketch), the road model of this
+    // file name, in the same folder, reads the map instead (a chain ends at a model without
+    // one: the node and edge networks for a sketch, the error otherwise). Empty: none.
+    std::string fallback;
     nlohmann::json to_json() const;
     static RoadModelParams from_json(const nlohmann::json& j);
 };
