@@ -350,7 +350,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         // node and edge networks: each read not kept says why at -v and in the provenance.
         nlohmann::json not_kept = nlohmann::json::array();
         std::string why;
-        for (int step = 0;; ++step) {
+        for (;;) {
             std::vector<std::string> warnings;
             why.clear();
             const roads::RoadModel& model = models.road(o.road_model);
@@ -376,7 +376,8 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
             const std::string file = std::filesystem::path(o.road_model).filename().string();
             not_kept.push_back({{"model", file}, {"kept", false}, {"why", why}});
             const std::string& next = model.params.fallback;
-            if (!next.empty() && step < 4) {
+            const bool tried = std::any_of(not_kept.begin(), not_kept.end(), [&](const auto& r) { return r["model"] == next; });
+            if (!next.empty() && !tried) {  // a chain that comes back to a model it tried ends there
                 cli::log(1, why + ": read with " + next + " instead (" + file + "'s card)");
                 o.road_model = (std::filesystem::path(o.road_model).parent_path() / next).string();
                 continue;
@@ -387,8 +388,8 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
             sam = run_nodes_stage(image, o, params, scores_png, models);
             break;
         }
-        // One object for the first read not kept (what a sketch's provenance has said since
-        // session 13), with the reads after it; an array where several were not kept.
+        // One object where one read was not kept (what a sketch's provenance has said since
+        // session 13); an array, in the order read, where several were.
         if (not_kept.size() == 1) params["road_read"] = not_kept[0];
         if (not_kept.size() > 1) params["road_read"] = not_kept;
     } else if (!o.road_model.empty()) {
