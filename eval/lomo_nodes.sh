@@ -75,21 +75,7 @@ fold() { # HELD
 }
 
 log "$type: ${#maps[@]} folds (${maps[*]}), $JOBS at a time"
-running=0
-for m in "${maps[@]}"; do
-    fold "$m" &
-    running=$((running + 1))
-    if [ "$running" -ge "$JOBS" ]; then
-        wait -n
-        running=$((running - 1))
-    fi
-done
-wait
-
-: > "$OUT/A.csv"
-for m in "${maps[@]}"; do
-    [ -f "$OUT/pred/$m.graphml" ] || { log "$m: no prediction (see $OUT/logs)"; exit 1; }
-    printf '%s,%s,%s\n' "$OUT/pred/$m.graphml" "$OUT/gt/$m.graphml" "$m" >> "$OUT/A.csv"
-done
+run_folds "$JOBS" fold "${maps[@]}"
+fold_manifest "$OUT" A.csv "${maps[@]}"
 "$SAM_EVAL" --manifest "$OUT/A.csv" --json > "$OUT/A.json"
 "$SAM_EVAL" --manifest "$OUT/A.csv" | tee "$OUT/lomo.txt"

@@ -65,21 +65,7 @@ fold() { # HELD
 }
 
 log "${#maps[@]} folds (${maps[*]}), $JOBS at a time"
-running=0
-for m in "${maps[@]}"; do
-    fold "$m" &
-    running=$((running + 1))
-    if [ "$running" -ge "$JOBS" ]; then
-        wait -n
-        running=$((running - 1))
-    fi
-done
-wait
-
-: > "$OUT/m.csv"
-for m in "${maps[@]}"; do
-    [ -f "$OUT/pred/$m.graphml" ] || { log "$m: no prediction (see $OUT/logs)"; exit 1; }
-    printf '%s,%s,%s\n' "$(realpath "$OUT/pred/$m.graphml")" "$(realpath "$OUT/gt/$m.graphml")" "$m" >> "$OUT/m.csv"
-done
+run_folds "$JOBS" fold "${maps[@]}"
+fold_manifest "$OUT" m.csv "${maps[@]}"
 "$SAM_EVAL" --manifest "$OUT/m.csv" --edges end-to-end --json > "$OUT/e2e.json"
 "$SAM_EVAL" --manifest "$OUT/m.csv" --edges end-to-end | tee "$OUT/lomo.txt"
