@@ -469,3 +469,41 @@ TEST(RoadRead, FloorplanRoadReadFallsBackToTheModelItsCardNames) {
     EXPECT_NE(err.find("floorplan_road_gone.pt"), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(d / "missing.graphml"));
 }
+
+// A sketch's chain of fallbacks ends at the node and edge networks; the provenance lists every
+// road read not kept, in order.
+TEST(RoadRead, ASketchChainEndsAtTheNetworksAndRecordsEveryReadNotKept) {
+    const fs::path d = temp_dir("sketch_chain");
+    auto g = synth::generate_map(synth::MapType::sketch, 200000);
+    cv::imwrite((d / "map.png").string(), g.rendering.image);
+    io::write_graphml(g.rendering.gt.sam, (d / "gt.graphml").string());
+    const fs::path bundled = fs::path(sam::test::source_dir) / "models";
+    const fs::path dir = d / "models";
+    fs::create_directories(dir);
+    for (const auto& f : fs::directory_iterator(bundled))
+        if (f.is_regular_file() && f.path().filename() != "sketch_road.pt") fs::create_symlink(f.path(), dir / f.path().filename());
+    auto blind = roads::RoadModel::load((bundled / "sketch_road.pt").string());
+    blind.params.threshold = 1.0;  // reads no road
+    blind.save((dir / "sketch_road_b.pt").string());
+    blind.params.fallback = "sketch_road_b.pt";
+    blind.save((dir / "sketch_road.pt").string());
+    std::string err;
+    ASSERT_EQ(run("SAM_MODEL_DIR='" + dir.string() + "' " + std::string(sam::test::tools_dir) +
+                      "/sam-read/sam-read -v --type sketch --destinations '" + (d / "gt.graphml").string() + "' '" +
+                      (d / "map.png").string() + "' -o '" + (d / "read.graphml").string() + "'",
+                  &err),
+              0)
+        << err;
+    EXPECT_NE(err.find("read with sketch_road_b.pt instead"), std::string::npos) << err;
+    EXPECT_NE(err.find("read with the node and edge networks instead"), std::string::npos) << err;
+    const Sam read = io::read_graphml((d / "read.graphml").string());
+    EXPECT_EQ(read.props().provenance.model, "sketch_node.pt");
+    EXPECT_GT(read.num_edges(), 0u);
+    const auto params = nlohmann::json::parse(read.props().provenance.parameters);
+    ASSERT_TRUE(params.contains("road_read") && params["road_read"].is_array()) << params.dump();
+    ASSERT_EQ(params["road_read"].size(), 2u);
+    EXPECT_EQ(params["road_read"][0]["model"], "sketch_road.pt");
+    EXPECT_EQ(params["road_read"][1]["model"], "sketch_road_b.pt");
+    for (const auto& r : params["road_read"]) EXPECT_EQ(r["kept"], false);
+    EXPECT_FALSE(params.contains("road_model"));
+}
