@@ -3,9 +3,11 @@
 // through a road mask (library and `sam-read --road-model`).
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
 #include <sstream>
 
@@ -33,6 +35,18 @@ fs::path temp_dir(const std::string& name) {
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
+}
+
+// A model folder for SAM_MODEL_DIR: links to the bundled models except those named, which the
+// test writes itself.
+void link_models_except(const fs::path& bundled, const fs::path& dir, std::initializer_list<const char*> except) {
+    fs::create_directories(dir);
+    for (const auto& f : fs::directory_iterator(bundled)) {
+        if (!f.is_regular_file()) continue;
+        const std::string name = f.path().filename().string();
+        if (std::none_of(except.begin(), except.end(), [&](const char* e) { return name == e; }))
+            fs::create_symlink(f.path(), dir / name);
+    }
 }
 
 io::AnnotatedMap generated(std::uint64_t seed) {
@@ -346,9 +360,7 @@ TEST(RoadRead, SketchRoadReadKeptUnlessMorePiecesThanTheCardKeeps) {
 
     // A model dir whose sketch road model keeps one piece: the cut map falls back to the networks.
     const fs::path dir = d / "models";
-    fs::create_directories(dir);
-    for (const auto& f : fs::directory_iterator(bundled))
-        if (f.is_regular_file() && f.path().filename() != "sketch_road.pt") fs::create_symlink(f.path(), dir / f.path().filename());
+    link_models_except(bundled, dir, {"sketch_road.pt"});
     auto one = roads::RoadModel::load((bundled / "sketch_road.pt").string());
     one.params.keep_pieces = 1;
     one.save((dir / "sketch_road.pt").string());
@@ -409,10 +421,7 @@ TEST(RoadRead, FloorplanRoadReadFallsBackToTheModelItsCardNames) {
     // A model folder whose models read no road at all (threshold 1: no probability is above it).
     auto folder = [&](const std::string& name, const std::string& fallback, bool full_reads) {
         const fs::path dir = d / name;
-        fs::create_directories(dir);
-        for (const auto& f : fs::directory_iterator(bundled))
-            if (f.is_regular_file() && f.path().filename() != "floorplan_road.pt" && f.path().filename() != "floorplan_road_full.pt")
-                fs::create_symlink(f.path(), dir / f.path().filename());
+        link_models_except(bundled, dir, {"floorplan_road.pt", "floorplan_road_full.pt"});
         auto blind = half;
         blind.params.threshold = 1.0;
         blind.params.fallback = fallback;
@@ -479,9 +488,7 @@ TEST(RoadRead, ASketchChainEndsAtTheNetworksAndRecordsEveryReadNotKept) {
     io::write_graphml(g.rendering.gt.sam, (d / "gt.graphml").string());
     const fs::path bundled = fs::path(sam::test::source_dir) / "models";
     const fs::path dir = d / "models";
-    fs::create_directories(dir);
-    for (const auto& f : fs::directory_iterator(bundled))
-        if (f.is_regular_file() && f.path().filename() != "sketch_road.pt") fs::create_symlink(f.path(), dir / f.path().filename());
+    link_models_except(bundled, dir, {"sketch_road.pt"});
     auto blind = roads::RoadModel::load((bundled / "sketch_road.pt").string());
     blind.params.threshold = 1.0;  // reads no road
     blind.save((dir / "sketch_road_b.pt").string());
