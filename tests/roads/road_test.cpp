@@ -452,6 +452,16 @@ TEST(RoadRead, FloorplanRoadReadFallsBackToTheModelItsCardNames) {
     EXPECT_NE(fb["road_read"]["why"].get<std::string>().find("no road in the mask"), std::string::npos) << fb.dump();
     const Sam fallback = io::read_graphml((d / "fallback.graphml").string());
     EXPECT_EQ(fallback.props().provenance.model, "floorplan_road_full.pt");
+    // Destinations from stdin reach the fallback's read too ('-' is read once, not per read).
+    ASSERT_EQ(run("SAM_MODEL_DIR='" + (d / "falls_back").string() + "' " + std::string(sam::test::tools_dir) +
+                      "/sam-read/sam-read --type floorplan --destinations - '" + (d / "map.png").string() + "' -o '" +
+                      (d / "stdin.graphml").string() + "' < '" + (d / "gt.graphml").string() + "'",
+                  &err),
+              0)
+        << err;
+    const Sam from_stdin = io::read_graphml((d / "stdin.graphml").string());
+    EXPECT_EQ(from_stdin.num_nodes(), fallback.num_nodes());
+    EXPECT_EQ(from_stdin.num_edges(), fallback.num_edges());
     // The same read as naming the full-resolution model.
     ASSERT_EQ(run(std::string(sam::test::tools_dir) + "/sam-read/sam-read --type floorplan --destinations '" +
                       (d / "gt.graphml").string() + "' --road-model '" + (bundled / "floorplan_road_full.pt").string() + "' '" +

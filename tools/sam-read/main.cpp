@@ -136,17 +136,14 @@ double native_px_per_metre(ReadOptions& o, sam::read::ModelCache& models, std::s
 }
 
 // Stage 1: changepoints from phi_node, plus the user's destinations.
-sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& scores_png,
-                         sam::read::ModelCache& models) {
+sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, const std::vector<cv::Point2d>& destinations,
+                         nlohmann::json& params, std::string& scores_png, sam::read::ModelCache& models) {
     using namespace sam;
     const std::string model_path = o.node_model.empty() ? read::default_model(o.type, "node") : o.node_model;
     cli::log(1, "node model " + model_path);
     nodes::NodeModel& model = models.node(model_path);
     nodes::NodeOptions no = o.nodes;
     no.mode = o.per_patch ? nodes::ScoringMode::per_patch : nodes::ScoringMode::dense;
-    std::vector<cv::Point2d> destinations;
-    if (!o.destinations.empty()) destinations = io::read_destinations(o.destinations);
-    for (auto& d : destinations) d = to_scaled(d, o.scale);
     GraphProps bounds;
     bounds.image_width = image.cols;
     bounds.image_height = image.rows;
@@ -185,15 +182,15 @@ sam::Sam run_nodes_stage(const cv::Mat& image, const ReadOptions& o, nlohmann::j
 // (sam::osm::sam_from_mask), spanning the user's destinations when given.
 // warnings: where the destinations the read leaves out are told (nullptr: logged now; else kept
 // for a read that the networks' read may yet replace).
-sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, nlohmann::json& params, std::string& mask_png,
-                       sam::read::ModelCache& models, std::vector<std::string>* warnings = nullptr) {
+sam::Sam run_road_read(const cv::Mat& image, const ReadOptions& o, const std::vector<cv::Point2d>& destinations,
+                       nlohmann::json& params, std::string& mask_png, sam::read::ModelCache& models,
+                       std::vector<std::string>* warnings = nullptr) {
     using namespace sam;
     roads::RoadModel* model = &models.road(o.road_model);
     cli::log(1, "road model " + o.road_model);
     roads::RoadReadOptions ro;
     ro.threshold = o.road_threshold;
-    if (!o.destinations.empty()) ro.destinations = io::read_destinations(o.destinations);
-    for (auto& d : ro.destinations) d = to_scaled(d, o.scale);
+    ro.destinations = destinations;
     roads::RoadReadResult r;
     try {
         r = roads::read_with_roads(image, *model, ro);
@@ -340,6 +337,12 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         image = io::resample(original, o.scale);
         cli::log(1, "resampled to " + std::to_string(image.cols) + " x " + std::to_string(image.rows));
     }
+    // The user's destinations, in the resampled map's pixels: read once, as '-' (stdin) can be read
+    // only once, whichever reads (a road model, its fallbacks, the networks) then use them
+    // (--nodes-from brings its own).
+    std::vector<cv::Point2d> destinations;
+    if (!o.destinations.empty() && o.edges.nodes_from.empty()) destinations = io::read_destinations(o.destinations);
+    for (auto& d : destinations) d = to_scaled(d, o.scale);
     nlohmann::json params;
     std::string scores_png;
     Sam sam;
@@ -355,10 +358,10 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
             why.clear();
             const roads::RoadModel& model = models.road(o.road_model);
             try {
-                sam = run_road_read(image, o, params, mask_png, models, &warnings);
+                sam = run_road_read(image, o, destinations, params, mask_png, models, &warnings);
                 const int keep = model.params.keep_pieces;  // the card's rule (sketches only)
-                const Pieces p = o.type == "sketch" ? pieces(sam) : Pieces{};
-                if (keep > 0 && p.count > static_cast<std::size_t>(keep))
+                const Pieces p = o.type == "sketch" && keep > 0 ? pieces(sam) : Pieces{};
+                if (p.count > static_cast<std::size_t>(keep))
                     why = "the road read is " + std::to_string(p.count) + " pieces (the largest " +
                           std::to_string(p.largest) + " of " + std::to_string(sam.num_nodes()) + " nodes; the model keeps " +
                           std::to_string(keep) + (keep == 1 ? " piece" : " pieces") + " at most)";
@@ -385,7 +388,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
             if (o.type != "sketch") throw Error(why);
             cli::log(1, why + ": read with the node and edge networks instead");
             o.road_model.clear();
-            sam = run_nodes_stage(image, o, params, scores_png, models);
+            sam = run_nodes_stage(image, o, destinations, params, scores_png, models);
             break;
         }
         // One object where one read was not kept (what a sketch's provenance has said since
@@ -393,7 +396,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         if (not_kept.size() == 1) params["road_read"] = not_kept[0];
         if (not_kept.size() > 1) params["road_read"] = not_kept;
     } else if (!o.road_model.empty()) {
-        sam = run_road_read(image, o, params, mask_png, models);
+        sam = run_road_read(image, o, destinations, params, mask_png, models);
         if (map_type.empty()) map_type = "satellite";
     } else if (!o.edges.nodes_from.empty()) {
         sam = read::read_nodes_from(o.edges.nodes_from);
@@ -407,7 +410,7 @@ int read_map(const ReadOptions& given, sam::read::ModelCache& models, ReadCounts
         }
         io::scale_positions(sam, o.scale, image.size());
     } else {
-        sam = run_nodes_stage(image, o, params, scores_png, models);
+        sam = run_nodes_stage(image, o, destinations, params, scores_png, models);
         if (map_type.empty()) {
             map_type = sam.props().map_type;
             if (o.announce_type)
